@@ -1,0 +1,5 @@
+"""`python -m dharm.cli` runs the `dharm` command."""
+
+from dharm.cli import main
+
+main()

@@ -1,0 +1,111 @@
+"""`dharm robots` and `dharm info`: the built-in models and one model in detail."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import typer
+
+from dharm.cli._common import JSON, ROBOT, TIP, app, console
+
+
+@app.command()
+def robots() -> None:
+    """List the built-in robots."""
+    from rich.table import Table
+
+    from dharm.io.files import load
+    from dharm.models import list_models
+
+    table = Table("name", "joints", "convention", "description")
+    for name in list_models():
+        r = load(name)
+        table.add_row(name, str(r.n), r.dh.convention.value if r.dh else "urdf", r.description)
+    console().print(table)
+
+
+@app.command()
+def info(robot: str = ROBOT, tip: str = TIP, as_json: bool = JSON) -> None:
+    """Show a robot's DH table, limits, watched pairs, check findings and self-checks.
+
+    Exits 1 when a kinematic self-check fails.
+    """
+    from dharm.io.files import load
+    from dharm.verify import verify
+
+    r = load(robot, tip=tip)
+    findings = r.check()
+    checks = verify(r)
+    if as_json:
+        print(json.dumps(_info_dict(r, findings, checks), indent=2))
+    else:
+        _print_info(r, findings, checks)
+    if not all(c.passed for c in checks):
+        raise typer.Exit(1)
+
+
+def _info_dict(r, findings, checks) -> dict:
+    return {
+        "name": r.name,
+        "n": r.n,
+        "description": r.description,
+        "source": r.source,
+        "convention": r.dh.convention.value if r.dh else None,
+        "joints": [
+            {"name": nm, "type": t, "limits": r.qlim[i].tolist(), "speed": float(r.qd_max[i])}
+            for i, (nm, t) in enumerate(zip(r.joint_names, r.joint_types, strict=True))
+        ],
+        "dh": r.dh.rows.tolist() if r.dh else None,
+        "watched": [list(g) for g in r.watched],
+        "findings": [str(f) for f in findings],
+        "self_checks": [
+            {"name": c.name, "passed": c.passed, "worst": c.worst, "bound": c.bound} for c in checks
+        ],
+    }
+
+
+def _print_info(r, findings, checks) -> None:
+    from rich.table import Table
+
+    con = console()
+    origin = f"{r.dh.convention.value} DH" if r.dh else "URDF chain"
+    con.print(f"[bold]{r.name}[/bold]: {r.n} joints, {origin}")
+    if r.description:
+        con.print(r.description)
+    if r.source:
+        con.print(f"[dim]source: {r.source}[/dim]")
+    deg = 180 / math.pi
+    table = Table("joint", "type", "θ [°]", "d [m]", "a [m]", "α [°]", "limits", "speed", "dir")
+    for i, name in enumerate(r.joint_names):
+        rev = r.joint_types[i] == "revolute"
+        unit = (deg, "°") if rev else (1.0, " m")
+        lim = f"{r.qlim[i, 0] * unit[0]:.4g}{unit[1]} … {r.qlim[i, 1] * unit[0]:.4g}{unit[1]}"
+        speed = f"{r.qd_max[i] * unit[0]:.4g}{unit[1]}/s"
+        dh = (
+            [
+                f"{r.dh.rows[i, 0] * deg:.6g}",
+                f"{r.dh.rows[i, 1]:.6g}",
+                f"{r.dh.rows[i, 2]:.6g}",
+                f"{r.dh.rows[i, 3] * deg:.6g}",
+            ]
+            if r.dh
+            else ["—"] * 4
+        )
+        table.add_row(name, r.joint_types[i], *dh, lim, speed, f"{r.directions[i]:+.0f}")
+    con.print(table)
+    if r.dh is not None and r.dh.convention.value == "modified":
+        con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
+    watched = ", ".join("–".join(g) for g in r.watched) or "none"
+    con.print(f"parallel index watches: {watched}")
+    if findings:
+        con.print("[yellow]check findings:[/yellow]")
+        for f in findings:
+            con.print(f"  [yellow]![/yellow] {f}")
+    else:
+        con.print("check findings: none")
+    for c in checks:
+        mark = "[green]ok[/green]" if c.passed else "[red]FAIL[/red]"
+        con.print(
+            f"self-check {mark} {c.name}: {c.worst:.2e} (bound {c.bound:.0e})", highlight=False
+        )

@@ -1,0 +1,189 @@
+"""`dharm measures`, `map`, `escape` and `singularities`."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import typer
+
+from dharm.cli._common import DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values
+
+
+@app.command(context_settings=NUMBERS)
+def measures(
+    robot: str = ROBOT,
+    q: list[float] = typer.Argument(
+        ..., help="Joint values, base to tool [rad, or deg with --deg; m]."
+    ),
+    deg: bool = DEG,
+    tip: str = TIP,
+    as_json: bool = JSON,
+) -> None:
+    """Print σ_min, condition, manipulability and the parallel index at Q, with the state."""
+    from dharm.io.files import load
+    from dharm.singularity.figures import Thresholds, measures, state
+
+    r = load(robot, tip=tip)
+    m = measures(r, joint_values(r, q, deg))
+    st = ("normal", "warning", "critical")[int(state(m, Thresholds()))]
+    data = {
+        "robot": r.name,
+        "sigma_min": m.sigma_min,
+        "sigma_max": m.sigma_max,
+        "condition": m.condition if math.isfinite(m.condition) else "inf",
+        "manipulability": m.manipulability,
+        "parallel_index": m.parallel_index,
+        "watched": [list(g) for g in r.watched],
+        "state": st,
+    }
+    if as_json:
+        print(json.dumps(data))
+        return
+    for key in ("sigma_min", "condition", "manipulability", "parallel_index"):
+        print(
+            f"{key:15s} {data[key]:.6g}"
+            if not isinstance(data[key], str)
+            else f"{key:15s} {data[key]}"
+        )
+    print(f"{'state':15s} {st} (P 0.95/0.99, σ_min 0.02/0.005)")
+
+
+@app.command(name="map")
+def map_command(
+    robot: str = ROBOT,
+    joints: str = typer.Option(
+        ..., "--joints", help="Joints to scan, comma separated (e.g. J4,J5,J6)."
+    ),
+    res: int = typer.Option(50, "--res", help="Grid points per joint."),
+    out: str = typer.Option(..., "--out", help="Output .npz file."),
+    png: str = typer.Option(None, "--png", help="Also plot slices to this PNG."),
+    at: str = typer.Option(
+        None, "--at", help="Values of the other joints, comma separated [rad] (default 0)."
+    ),
+    tip: str = TIP,
+) -> None:
+    """Scan the singularity measures over a grid of joints (each over its limits) and save the map."""
+    import numpy as np
+
+    from dharm.errors import InputError
+    from dharm.io.files import load
+    from dharm.singularity.scan import scan
+
+    r = load(robot, tip=tip)
+    names = [j.strip() for j in joints.split(",") if j.strip()]
+    ranges = {j: (*r.qlim[r.joint_index(j)], res) for j in names}
+    fixed = None
+    if at is not None:
+        try:
+            fixed = np.array([float(v) for v in at.replace(",", " ").split()])
+        except ValueError:
+            raise InputError(f"--at: expected {r.n} comma-separated numbers, got {at!r}") from None
+    smap = scan(r, ranges, fixed, progress=sys.stderr.isatty())
+    smap.save(out)
+    crit = smap.critical_region()
+    print(
+        f"map of {r.name} over {', '.join(names)} ({crit.size} points): {crit.mean():.1%} critical, "
+        f"{smap.warning_region().mean():.1%} warning; saved {out}"
+    )
+    if png is not None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from dharm.viz.maps import plot_slices
+
+        result = plot_slices(smap)
+        fig = (result[0] if isinstance(result, (list, tuple, np.ndarray)) else result).figure
+        fig.savefig(png, dpi=110)
+        plt.close(fig)
+        print(f"wrote {png}")
+
+
+@app.command(context_settings=NUMBERS)
+def escape(
+    robot: str = ROBOT,
+    pose_values: list[float] = typer.Argument(
+        ..., metavar="X Y Z ROLL PITCH YAW", help="Target tool pose."
+    ),
+    start: str = typer.Option(..., "--from", help="Current joint values, comma separated."),
+    margin: float = typer.Option(0.005, "--margin", help="Displacement of the tool [m]."),
+    measure: str = typer.Option("parallel_index", "--measure", help="parallel_index or sigma_min."),
+    deg: bool = DEG,
+    tip: str = TIP,
+    as_json: bool = JSON,
+) -> None:
+    """Find the tool displacement that best moves the arm away from a singularity."""
+    from dharm.errors import InputError
+    from dharm.io.files import load
+    from dharm.se3 import pose
+    from dharm.singularity.escapes import escape as find_escape
+
+    r = load(robot, tip=tip)
+    if len(pose_values) != 6:
+        raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(pose_values)}")
+    try:
+        values = [float(v) for v in start.replace(",", " ").split()]
+    except ValueError:
+        raise InputError(f"--from: expected {r.n} comma-separated numbers, got {start!r}") from None
+    q_now = joint_values(r, values, deg)
+    e = find_escape(
+        r, pose(pose_values[:3], rpy=pose_values[3:], degrees=deg), q_now, margin, measure=measure
+    )
+    data = {
+        "direction": e.direction.tolist(),
+        "margin_m": e.margin,
+        "measure": e.measure,
+        "value_now": e.value_now,
+        "value": e.value,
+        "improvement": e.improvement,
+        "reached": int(e.reached.sum()),
+        "samples": int(e.reached.size),
+    }
+    if as_json:
+        print(json.dumps(data))
+        return
+    d = e.direction
+    print(
+        f"best direction [{d[0]: .4f} {d[1]: .4f} {d[2]: .4f}] at {margin * 1e3:g} mm: {measure} {e.value_now:.6g} → {e.value:.6g}"
+    )
+    print(
+        f"({data['reached']} of {data['samples']} sampled directions reachable without a branch change)"
+    )
+
+
+@app.command()
+def singularities(
+    robot: str = ROBOT,
+    seeds: int = typer.Option(256, "--seeds"),
+    tip: str = TIP,
+    as_json: bool = JSON,
+) -> None:
+    """Search the joint space for the arm's singular families (the catalogue)."""
+    from dharm.io.files import load
+    from dharm.singularity.families import catalog
+
+    r = load(robot, tip=tip)
+    fams = catalog(r, seeds=seeds)
+    if as_json:
+        print(
+            json.dumps(
+                [
+                    {
+                        "name": f.name,
+                        "q": f.q.tolist(),
+                        "sigma_min": f.sigma_min,
+                        "aligned": f.aligned,
+                        "count": f.count,
+                    }
+                    for f in fams
+                ]
+            )
+        )
+        return
+    print(f"{len(fams)} singular families of {r.name} found from {seeds} seeds:")
+    for f in fams:
+        q = " ".join(f"{v:.4g}" for v in f.q)
+        print(f"  {f.count:4d}× {f.name}\n        e.g. q = [{q}] rad, σ_min {f.sigma_min:.1e}")
