@@ -159,3 +159,13 @@ def test_check_path_out_of_the_workspace_is_bad_input(monkeypatch, capsys, tmp_p
     out = tmp_path / "out"
     code, _, err = run(monkeypatch, capsys, "check", str(task), "--out", str(out))
     assert code == 2 and "leaves the workspace" in err and not out.exists()
+
+
+def test_check_out_under_a_file_is_one_line_exit_2_before_the_work(monkeypatch, capsys, tmp_path):
+    plain = tmp_path / "plain"
+    plain.write_text("")
+    for out in (plain, plain / "sub"):
+        code, _, err = run(monkeypatch, capsys, "check", "--out", str(out))
+        assert code == 2 and err.startswith("dharm: error: ") and err.count("\n") == 1
+        assert "existing file" in err
+    assert plain.read_text() == ""

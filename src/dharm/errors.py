@@ -39,5 +39,9 @@ class UnknownRobotError(DharmError, LookupError):
     """A robot name is neither built in nor a readable file."""
 
 
+class OutputError(DharmError):
+    """A file or folder dharm was asked to write cannot be written (read-only, full, a file)."""
+
+
 class SingularityWarning(UserWarning):
     """A result is valid but near a singular configuration."""

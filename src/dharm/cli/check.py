@@ -30,6 +30,10 @@ def check(
     from dharm.motion.task import builtin_task_path, load_task
 
     t = load_task(task if task is not None else builtin_task_path())
+    if out is not None:
+        from dharm.io.atomic import check_folder
+
+        check_folder(out)  # a bad --out fails now, not after the check's work
     quiet = as_json or not sys.stderr.isatty()
     with Progress(
         SpinnerColumn(),

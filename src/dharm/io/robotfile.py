@@ -269,7 +269,6 @@ def write_robot_file(robot: Robot, path) -> None:
         import yaml
 
         text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120)
-    try:
-        p.write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise RobotFileError(f"{p}: cannot write the file ({exc.strerror or exc})") from None
+    from dharm.io.atomic import write_text
+
+    write_text(p, text, error=RobotFileError)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.io.atomic import atomic_path, write_text
 
 
 def _check(t, q, qd):
@@ -30,7 +31,8 @@ def write_csv(path, t, q, qd, joint_names) -> Path:
     header = ["t"] + [f"q_{j}" for j in joint_names] + [f"qd_{j}" for j in joint_names]
     data = np.column_stack([t, q, qd])
     p = Path(path)
-    np.savetxt(p, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
+    with atomic_path(p) as tmp:
+        np.savetxt(tmp, data, delimiter=",", header=",".join(header), comments="", fmt="%.10g")
     return p
 
 
@@ -62,6 +64,5 @@ def joint_trajectory_message(t, q, qd, joint_names, frame_id: str = "base_link")
 
 def write_ros_json(path, t, q, qd, joint_names) -> Path:
     """Write the JointTrajectory message as JSON; return the path."""
-    p = Path(path)
-    p.write_text(json.dumps(joint_trajectory_message(t, q, qd, joint_names)), encoding="utf-8")
-    return p
+    message = joint_trajectory_message(t, q, qd, joint_names)
+    return write_text(path, json.dumps(message, allow_nan=False))

@@ -341,10 +341,10 @@ def write_urdf(robot: Robot, path) -> Path:
         tool_joint += "_"
     _joint_element(root, tool_joint, "fixed", links[-2], links[-1], robot.F[-1])
     ET.indent(root)
-    try:
-        ET.ElementTree(root).write(p, encoding="utf-8", xml_declaration=True)
-    except OSError as exc:
-        raise URDFError(f"{p}: cannot write the URDF file ({exc.strerror or exc})") from None
+    from dharm.io.atomic import atomic_path
+
+    with atomic_path(p, error=URDFError) as tmp:
+        ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
     return p
 
 

@@ -158,17 +158,21 @@ def judge(traj: Trajectory) -> list[str]:
 
 
 def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
-    """Write report.json, trajectory.csv, trajectory_ros.json, measures.png, joint_speeds.png."""
+    """Write report.json, trajectory.csv, trajectory_ros.json, measures.png, joint_speeds.png.
+
+    Each file is written to a temporary name and renamed into place (`dharm.io.atomic`),
+    and report.json comes last: an interruption leaves only whole files, and a
+    report.json means the whole set is there. Raises `OutputError` when `out_dir`
+    cannot be created or written, before anything is written.
+    """
+    from dharm.io.atomic import atomic_path, ensure_folder, write_text
     from dharm.io.trajectory import write_csv, write_ros_json
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
 
-    out = FilePath(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    out = ensure_folder(out_dir)
     robot = result.task.robot
     traj = result.trajectory
-    files = [out / "report.json"]
-    files[0].write_text(json.dumps(_json_safe(result.summary()), indent=2), encoding="utf-8")
-    files.append(write_csv(out / "trajectory.csv", traj.t, traj.q, traj.qd, robot.joint_names))
+    files = [write_csv(out / "trajectory.csv", traj.t, traj.q, traj.qd, robot.joint_names)]
     files.append(
         write_ros_json(out / "trajectory_ros.json", traj.t, traj.q, traj.qd, robot.joint_names)
     )
@@ -198,8 +202,11 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     axes[0].legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     files.append(out / "measures.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_path(files[-1]) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
     fig, ax = plt.subplots(figsize=(9, 3.5))
     plot_joint_speeds(
         traj.t,
@@ -211,8 +218,13 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     )
     fig.tight_layout()
     files.append(out / "joint_speeds.png")
-    fig.savefig(files[-1], dpi=110)
-    plt.close(fig)
+    try:
+        with atomic_path(files[-1]) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    report = json.dumps(_json_safe(result.summary()), indent=2, allow_nan=False)
+    files.insert(0, write_text(out / "report.json", report))
     return files
 
 

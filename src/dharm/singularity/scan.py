@@ -128,11 +128,10 @@ class SingularityMap:
         }
         arrays = {name: getattr(self, name) for name in _FIGURES}
         arrays.update({f"axis_{i}": a for i, a in enumerate(self.axes)})
-        try:
-            with open(path, "wb") as f:
-                np.savez(f, metadata=np.array(json.dumps(meta)), fixed=self.fixed, **arrays)
-        except OSError as exc:
-            raise InputError(f"{path}: cannot write the map ({exc.strerror or exc})") from None
+        from dharm.io.atomic import atomic_path
+
+        with atomic_path(path, error=InputError) as tmp, open(tmp, "wb") as f:
+            np.savez(f, metadata=np.array(json.dumps(meta)), fixed=self.fixed, **arrays)
         return path
 
     @classmethod
