@@ -223,7 +223,7 @@ def elbow_stretch() -> Scenario:
 
 
 def task_scenario() -> Scenario:
-    from dharm.motion.task import builtin_task_path, load_task
+    from dharm.app.task import builtin_task_path, load_task
 
     task = load_task(builtin_task_path())
     return Scenario(

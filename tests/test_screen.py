@@ -159,8 +159,8 @@ def test_bad_input(call):
 
 
 def test_a_nullspace_plan_is_what_the_check_executes():
-    from dharm.motion.check import run_check
-    from dharm.motion.task import task_from_dict
+    from dharm.app.pipeline import run_check
+    from dharm.app.task import task_from_dict
 
     data = {
         "robot": "lwr4",

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dharm
-from dharm.motion.task import (
+from dharm.app.task import (
     Task,
     TaskFileError,
     builtin_task_path,

@@ -47,7 +47,7 @@ def replan(robot, path, q0, **options):
     return _replan(robot, path, q0, **options)
 
 
-_SUBPACKAGES = ("ik", "io", "motion", "singularity", "viz")
+_SUBPACKAGES = ("app", "ik", "io", "motion", "singularity", "viz")
 
 
 def __getattr__(name):
@@ -64,6 +64,7 @@ def __getattr__(name):
 
 
 __all__ = [
+    "app",
     "Convention",
     "dh_transform",
     "DharmError",

@@ -26,8 +26,8 @@ def check(
     """
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
-    from dharm.motion.check import run_check, write_outputs
-    from dharm.motion.task import builtin_task_path, load_task
+    from dharm.app import run_check, write_outputs
+    from dharm.app.task import builtin_task_path, load_task
 
     t = load_task(task if task is not None else builtin_task_path())
     if out is not None:
@@ -51,7 +51,7 @@ def check(
             bar.update(job, description=f"writing {out}")
             files = write_outputs(result, out)
     if as_json:
-        from dharm.motion.check import _json_safe
+        from dharm.app.report import _json_safe
 
         print(json.dumps(_json_safe({**result.summary(), "files": [str(f) for f in files]})))
     else:

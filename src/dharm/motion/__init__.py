@@ -5,7 +5,6 @@ from dharm.motion.guard import Guard, GuardStep
 from dharm.motion.path import Path, arc, concatenate, line
 from dharm.motion.replanning import ReplanResult, replan
 from dharm.motion.screening import ScreenReport, screen
-from dharm.motion.task import Task, load_task
 from dharm.motion.tracking import Trajectory, track
 
 __all__ = [
@@ -14,12 +13,10 @@ __all__ = [
     "Path",
     "ReplanResult",
     "ScreenReport",
-    "Task",
     "Trajectory",
     "arc",
     "concatenate",
     "line",
-    "load_task",
     "replan",
     "screen",
     "track",

@@ -44,29 +44,20 @@ expected and what came.
 
 from __future__ import annotations
 
-import math
 import pathlib
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from dharm.app.fields import Where, read_choice, read_number, read_text, read_vector
+from dharm.app.task_path import read_path
 from dharm.errors import DharmError, TaskFileError
 from dharm.io.robotfile import ANGLE_UNITS, LENGTH_UNITS
-from dharm.motion.path import (
-    PEAK_RATE,
-    SERVO_PERIOD,
-    Path,
-    arc,
-    circle_through,
-    concatenate,
-    line,
-    rotation_between,
-)
+from dharm.motion.path import PEAK_RATE, SERVO_PERIOD, Path
 from dharm.robot import PRISMATIC, Robot
 
 STRATEGIES = ("auto", "nullspace", "offset", "detour", "none")
 CONTROLLERS = ("pinv", "dls", "guarded")
-SEGMENT_TYPES = ("line", "arc")
 _TOP_KEYS = (
     "name",
     "description",
@@ -81,11 +72,8 @@ _TOP_KEYS = (
     "strategy",
     "controller",
 )
-_SEGMENT_KEYS = ("type", "name", "to", "by", "via", "speed", "angular_speed", "duration", "timing")
 _ROBOT_SUFFIXES = (".yaml", ".yml", ".json", ".urdf")
 _TASKS = pathlib.Path(__file__).parent / "tasks"
-#: A segment shorter than this [m] (or turning less [rad]) does not move.
-_STILL = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,15 +96,6 @@ class Task:
     controller: str
     source: pathlib.Path | None = None
     description: str = ""
-
-
-class _Where:
-    # Builds error messages that name the file and the field.
-    def __init__(self, where):
-        self.where = str(where)
-
-    def error(self, field: str, message: str) -> TaskFileError:
-        return TaskFileError(f"{self.where}: {field}: {message}")
 
 
 def list_tasks() -> list[str]:
@@ -178,7 +157,7 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
     Robot files named in the task are looked up relative to `base_dir` (default: the
     current directory).
     """
-    at = _Where(where)
+    at = Where(where)
     if not isinstance(data, dict):
         raise at.error("document", f"expected a mapping of fields, got {type(data).__name__}")
     unknown = sorted(str(k) for k in set(data) - set(_TOP_KEYS))
@@ -188,17 +167,17 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
         if key not in data:
             raise at.error(key, "missing (required)")
     length, angle = _units(data["units"], at)
-    text = {k: _text(data.get(k, ""), at, k) for k in ("name", "description")}
+    text = {k: read_text(data.get(k, ""), at, k) for k in ("name", "description")}
     robot = _robot(data["robot"], at, base_dir)
     if "tool" in data:
         robot = with_tool(robot, _transform(data["tool"], at, "tool", length, angle))
     q_start = _start(data["start"], robot, at, length, angle, data["units"])
-    dt = _number(data.get("servo_period", SERVO_PERIOD), at, "servo_period")
+    dt = read_number(data.get("servo_period", SERVO_PERIOD), at, "servo_period")
     if dt <= 0:
         raise at.error("servo_period", f"expected a positive period [s], got {dt!r}")
-    timing = _choice(data.get("timing", "minjerk"), tuple(PEAK_RATE), at, "timing")
+    timing = read_choice(data.get("timing", "minjerk"), tuple(PEAK_RATE), at, "timing")
     names = (data["units"]["length"], data["units"]["angle"])
-    path = _path(data["path"], robot.fk(q_start), at, length, angle, dt, timing, names)
+    path = read_path(data["path"], robot.fk(q_start), at, length, angle, dt, timing, names)
     thresholds = _thresholds(data.get("thresholds"), at)
     return Task(
         name=text["name"] or (pathlib.Path(str(where)).stem if where else "task"),
@@ -206,49 +185,22 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
         q_start=q_start,
         path=path,
         thresholds=thresholds,
-        strategy=_choice(data.get("strategy", "auto"), STRATEGIES, at, "strategy"),
-        controller=_choice(data.get("controller", "guarded"), CONTROLLERS, at, "controller"),
+        strategy=read_choice(data.get("strategy", "auto"), STRATEGIES, at, "strategy"),
+        controller=read_choice(data.get("controller", "guarded"), CONTROLLERS, at, "controller"),
         source=None,
         description=text["description"],
     )
 
 
-# ----------------------------------------------------------------- fields
-def _number(value, at: _Where, field: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise at.error(field, f"expected a number, got {value!r}")
-    if not math.isfinite(value):
-        raise at.error(field, f"expected a finite number, got {value!r}")
-    return float(value)
-
-
-def _vector(value, n: int, at: _Where, field: str) -> np.ndarray:
-    if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise at.error(field, f"expected a list of {n} numbers, got {value!r}")
-    return np.array([_number(v, at, f"{field}[{i}]") for i, v in enumerate(value)])
-
-
-def _text(value, at: _Where, field: str) -> str:
-    if not isinstance(value, str):
-        raise at.error(field, f"expected text, got {value!r}")
-    return value
-
-
-def _choice(value, options, at: _Where, field: str) -> str:
-    if not isinstance(value, str) or value not in options:
-        raise at.error(field, f"expected one of {list(options)}, got {value!r}")
-    return value
-
-
-def _units(units, at: _Where) -> tuple[float, float]:
+def _units(units, at: Where) -> tuple[float, float]:
     if not isinstance(units, dict) or set(units) != {"length", "angle"}:
         raise at.error("units", f"expected {{length: m|mm, angle: rad|deg}}, got {units!r}")
-    length = _choice(units["length"], tuple(LENGTH_UNITS), at, "units.length")
-    angle = _choice(units["angle"], tuple(ANGLE_UNITS), at, "units.angle")
+    length = read_choice(units["length"], tuple(LENGTH_UNITS), at, "units.length")
+    angle = read_choice(units["angle"], tuple(ANGLE_UNITS), at, "units.angle")
     return LENGTH_UNITS[length], ANGLE_UNITS[angle]
 
 
-def _robot(value, at: _Where, base_dir) -> Robot:
+def _robot(value, at: Where, base_dir) -> Robot:
     from dharm.io.files import load
 
     if not isinstance(value, str) or not value:
@@ -263,17 +215,17 @@ def _robot(value, at: _Where, base_dir) -> Robot:
         raise at.error("robot", str(exc)) from None
 
 
-def _transform(value, at: _Where, field: str, length: float, angle: float) -> np.ndarray:
+def _transform(value, at: Where, field: str, length: float, angle: float) -> np.ndarray:
     from dharm.se3 import pose
 
     if not isinstance(value, dict) or not value or set(value) - {"xyz", "rpy"}:
         raise at.error(field, f"expected a mapping with keys xyz and/or rpy, got {value!r}")
-    xyz = _vector(value.get("xyz", [0, 0, 0]), 3, at, f"{field}.xyz") * length
-    rpy = _vector(value.get("rpy", [0, 0, 0]), 3, at, f"{field}.rpy") * angle
+    xyz = read_vector(value.get("xyz", [0, 0, 0]), 3, at, f"{field}.xyz") * length
+    rpy = read_vector(value.get("rpy", [0, 0, 0]), 3, at, f"{field}.rpy") * angle
     return pose(xyz, rpy=rpy)
 
 
-def _start(value, robot: Robot, at: _Where, length: float, angle: float, units) -> np.ndarray:
+def _start(value, robot: Robot, at: Where, length: float, angle: float, units) -> np.ndarray:
     if not isinstance(value, (list, tuple)) or len(value) != robot.n:
         got = f"{len(value)} values" if isinstance(value, (list, tuple)) else repr(value)
         raise at.error(
@@ -285,7 +237,7 @@ def _start(value, robot: Robot, at: _Where, length: float, angle: float, units) 
     for i, (v, kind) in enumerate(zip(value, robot.joint_types, strict=True)):
         name = robot.joint_names[i]
         unit, label = (length, units["length"]) if kind == PRISMATIC else (angle, units["angle"])
-        q[i] = _number(v, at, f"start[{i}] ({name})") * unit
+        q[i] = read_number(v, at, f"start[{i}] ({name})") * unit
         lo, hi = robot.qlim[i]
         if not lo - 1e-9 <= q[i] <= hi + 1e-9:
             raise at.error(
@@ -296,7 +248,7 @@ def _start(value, robot: Robot, at: _Where, length: float, angle: float, units) 
     return q
 
 
-def _thresholds(value, at: _Where) -> dict:
+def _thresholds(value, at: Where) -> dict:
     from dharm.singularity.figures import Thresholds
 
     if value is None:
@@ -308,123 +260,9 @@ def _thresholds(value, at: _Where) -> dict:
     if unknown:
         raise at.error(f"thresholds.{unknown[0]}", f"unknown field; expected some of {fields}")
     values = {
-        k: (None if v is None else _number(v, at, f"thresholds.{k}")) for k, v in value.items()
+        k: (None if v is None else read_number(v, at, f"thresholds.{k}")) for k, v in value.items()
     }
     try:
         return Thresholds(**values).to_dict()
     except DharmError as exc:
         raise at.error("thresholds", str(exc)) from None
-
-
-# ----------------------------------------------------------------- the path
-def _path(rows, T_start, at: _Where, length, angle, dt, timing, units) -> Path:
-    if not isinstance(rows, list) or not rows:
-        raise at.error("path", f"expected a non-empty list of segments, got {rows!r}")
-    pieces, T = [], T_start
-    for i, row in enumerate(rows):
-        piece = _segment(row, i, T, at, length, angle, dt, timing, units)
-        pieces.append(piece)
-        T = piece.poses[-1]
-    return concatenate(*pieces)
-
-
-def _segment(row, i, T_from, at: _Where, length, angle, dt, default_timing, units) -> Path:
-    label = f"path row {i + 1}"
-    if isinstance(row, dict) and isinstance(row.get("name"), str):
-        label += f" ({row['name']})"
-    if not isinstance(row, dict):
-        raise at.error(
-            label, f"expected a mapping such as {{type: line, to: …, speed: …}}, got {row!r}"
-        )
-    unknown = sorted(str(k) for k in set(row) - set(_SEGMENT_KEYS))
-    if unknown:
-        raise at.error(
-            f"{label}, {unknown[0]}", f"unknown field; expected some of {list(_SEGMENT_KEYS)}"
-        )
-    if "type" not in row:
-        raise at.error(f"{label}, type", f"missing (required): one of {list(SEGMENT_TYPES)}")
-    kind = _choice(row["type"], SEGMENT_TYPES, at, f"{label}, type")
-    if "name" in row:
-        _text(row["name"], at, f"{label}, name")
-    timing = _choice(row.get("timing", default_timing), tuple(PEAK_RATE), at, f"{label}, timing")
-    if ("to" in row) == ("by" in row):
-        which = "both" if "to" in row else "neither"
-        raise at.error(f"{label}, to/by", f"expected exactly one of to and by, got {which}")
-    if kind == "line" and "via" in row:
-        raise at.error(f"{label}, via", "only an arc has a via point")
-    if kind == "arc" and "via" not in row:
-        raise at.error(f"{label}, via", "missing (required for an arc): a point [x, y, z]")
-
-    key = "to" if "to" in row else "by"
-    T_to = _target(row[key], T_from, key == "by", at, f"{label}, {key}", length, angle)
-    via = None
-    if kind == "arc":
-        via = _vector(row["via"], 3, at, f"{label}, via") * length
-        if key == "by":
-            via = T_from[:3, 3] + via
-        try:
-            distance = circle_through(T_from[:3, 3], via, T_to[:3, 3]).length
-        except DharmError as exc:
-            raise at.error(f"{label}, via", str(exc)) from None
-    else:
-        distance = float(np.linalg.norm(T_to[:3, 3] - T_from[:3, 3]))
-    turn = float(np.linalg.norm(rotation_between(T_from[:3, :3], T_to[:3, :3])))
-    duration = _duration(row, label, at, distance, turn, length, angle, timing, units)
-    try:
-        if kind == "arc":
-            return arc(T_from, via, T_to, duration, dt=dt, timing=timing)
-        return line(T_from, T_to, duration, dt=dt, timing=timing)
-    except DharmError as exc:
-        raise at.error(label, str(exc)) from None
-
-
-def _target(spec, T_from, relative, at: _Where, field, length, angle) -> np.ndarray:
-    from dharm.se3 import pose
-
-    if not isinstance(spec, dict) or not spec or set(spec) - {"xyz", "rpy"}:
-        raise at.error(field, f"expected a mapping with keys xyz and/or rpy, got {spec!r}")
-    T = np.array(T_from)
-    if "xyz" in spec:
-        xyz = _vector(spec["xyz"], 3, at, f"{field}.xyz") * length
-        T[:3, 3] = T_from[:3, 3] + xyz if relative else xyz
-    if "rpy" in spec:
-        R = pose(rpy=_vector(spec["rpy"], 3, at, f"{field}.rpy") * angle)[:3, :3]
-        T[:3, :3] = R @ T_from[:3, :3] if relative else R
-    return T
-
-
-def _duration(row, label, at: _Where, distance, turn, length, angle, timing, units) -> float:
-    # `units`: the file's (length, angle) unit names, for messages.
-    if ("speed" in row) == ("duration" in row):
-        which = "both" if "speed" in row else "neither"
-        raise at.error(
-            f"{label}, speed/duration", f"expected exactly one of speed and duration, got {which}"
-        )
-    if "duration" in row:
-        if "angular_speed" in row:
-            raise at.error(f"{label}, angular_speed", "only with speed, not with duration")
-        d = _number(row["duration"], at, f"{label}, duration")
-        if d <= 0:
-            raise at.error(
-                f"{label}, duration", f"expected a positive time [s], got {row['duration']!r}"
-            )
-        return d
-    speed = _number(row["speed"], at, f"{label}, speed")
-    if speed <= 0:
-        raise at.error(
-            f"{label}, speed", f"expected a positive speed [{units[0]}/s], got {row['speed']!r}"
-        )
-    time = distance / (speed * length)
-    if "angular_speed" in row:
-        w = _number(row["angular_speed"], at, f"{label}, angular_speed")
-        if w <= 0:
-            raise at.error(
-                f"{label}, angular_speed",
-                f"expected a positive turning speed [{units[1]}/s], got {row['angular_speed']!r}",
-            )
-        time = max(time, turn / (w * angle))
-    elif distance <= _STILL and turn > _STILL:
-        raise at.error(f"{label}, speed", "the segment only turns: give angular_speed or duration")
-    if time <= 0:
-        raise at.error(f"{label}, speed", "the segment does not move: give a duration for a pause")
-    return PEAK_RATE[timing] * time

@@ -1,0 +1,94 @@
+"""Report writing for a path check: report.json, the trajectory (CSV, ROS JSON), PNG plots."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from dharm.app.pipeline import CheckResult
+from dharm.singularity.figures import Thresholds
+
+
+def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
+    """Write report.json, trajectory.csv, trajectory_ros.json, measures.png, joint_speeds.png.
+
+    Each file is written to a temporary name and renamed into place (`dharm.io.atomic`),
+    and report.json comes last: an interruption leaves only whole files, and a
+    report.json means the whole set is there. Raises `OutputError` when `out_dir`
+    cannot be created or written, before anything is written.
+    """
+    from dharm.io.atomic import atomic_path, ensure_folder, write_text
+    from dharm.io.trajectory import write_csv, write_ros_json
+    from dharm.viz.profiles import plot_joint_speeds, plot_measures
+
+    out = ensure_folder(out_dir)
+    robot = result.task.robot
+    traj = result.trajectory
+    files = [write_csv(out / "trajectory.csv", traj.t, traj.q, traj.qd, robot.joint_names)]
+    files.append(
+        write_ros_json(out / "trajectory_ros.json", traj.t, traj.q, traj.qd, robot.joint_names)
+    )
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from dharm.singularity.figures import measures
+
+    th = Thresholds(**result.task.thresholds)
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
+    plot_measures(
+        result.screen.t,
+        result.screen.measures,
+        thresholds=th,
+        axes=axes,
+        title=f"{result.task.name}: planned path and tracked trajectory",
+    )
+    m = measures(robot, traj.q)
+    axes[0].plot(traj.t, m.parallel_index, color="C3", lw=1, label="tracked")
+    axes[1].semilogy(
+        traj.t, np.where(np.isfinite(m.condition), m.condition, np.nan), color="C3", lw=1
+    )
+    axes[2].plot(traj.t, m.sigma_min, color="C3", lw=1)
+    axes[0].legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    files.append(out / "measures.png")
+    try:
+        with atomic_path(files[-1]) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    plot_joint_speeds(
+        traj.t,
+        traj.qd,
+        robot.qd_max,
+        robot.joint_names,
+        ax=ax,
+        title=f"{result.task.name}: joint speeds ({traj.controller})",
+    )
+    fig.tight_layout()
+    files.append(out / "joint_speeds.png")
+    try:
+        with atomic_path(files[-1]) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
+    report = json.dumps(_json_safe(result.summary()), indent=2, allow_nan=False)
+    files.insert(0, write_text(out / "report.json", report))
+    return files
+
+
+def _json_safe(x):
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    if isinstance(x, float) and not np.isfinite(x):
+        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
+    if isinstance(x, (np.floating, np.integer, np.bool_)):
+        return _json_safe(x.item())
+    return x
