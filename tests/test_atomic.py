@@ -97,8 +97,8 @@ def test_robot_and_map_saves_are_atomic(tmp_path, monkeypatch):
 
 
 def _small_check():
-    from dharm.motion.check import run_check
-    from dharm.motion.task import task_from_dict
+    from dharm.app.pipeline import run_check
+    from dharm.app.task import task_from_dict
 
     data = {
         "robot": "ur5",
@@ -112,7 +112,7 @@ def _small_check():
 
 
 def test_check_outputs_are_whole_or_absent(tmp_path, monkeypatch):
-    from dharm.motion.check import write_outputs
+    from dharm.app.report import write_outputs
 
     result = _small_check()
     files = write_outputs(result, tmp_path / "ok")
