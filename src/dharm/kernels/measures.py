@@ -316,11 +316,11 @@ def measures_batch(F, types, Q, pairs):
 
 @njit(cache=True, parallel=True)
 def measures_grid(F, types, pairs, q0, joints, grid, sizes, start, count, out):
-    """Write the figures of grid points start..start+count-1 (C order) into out[:, start:…].
+    """Write the figures of grid points start..start+count-1 (C order) into out (5, count).
 
     joints (k,) int64 are the scanned joints, grid (k, m) their values (row a uses its
-    first sizes[a] entries), q0 (n,) the values of the other joints, out (5, N) the
-    figures of the whole grid (rows as in `ROWS`). Configurations and Jacobians live in
+    first sizes[a] entries), q0 (n,) the values of the other joints, out (5, count) the
+    figures of those points (rows as in `ROWS`). Configurations and Jacobians live in
     per-task scratch only, so a call needs no memory beyond `out`.
     """
     noQ = np.zeros((0, types.shape[0]))
@@ -328,7 +328,9 @@ def measures_grid(F, types, pairs, q0, joints, grid, sizes, start, count, out):
     for k in prange(tasks):
         lo = start + k * _TASK
         hi = min(start + count, lo + _TASK)
-        _run_task(F, types, pairs, noQ, q0, joints, grid, sizes, lo, hi, out[:, lo:hi])
+        _run_task(
+            F, types, pairs, noQ, q0, joints, grid, sizes, lo, hi, out[:, lo - start : hi - start]
+        )
 
 
 @njit(cache=True, inline="always")

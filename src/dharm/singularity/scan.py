@@ -195,6 +195,7 @@ def scan(
     progress: bool = False,
     thresholds: Thresholds | None = None,
     max_points: int = MAX_POINTS,
+    client=None,
 ) -> SingularityMap:
     """Return the singularity measures over a grid of some joints, the others fixed.
 
@@ -207,11 +208,13 @@ def scan(
     joints: the axes the parallel index watches (see `watched_groups`; default the
         model's).
     chunk: grid points per compiled call (None: the whole grid in one call). The kernel
-        needs no memory beyond the map itself; chunks let the progress bar move and
+        needs one chunk of scratch beyond the map itself; chunks let the progress bar move and
         Ctrl-C stop the scan between calls.
     progress: show a rich progress bar (on stderr).
     thresholds: stored with the map for `states`, `critical_region`, `warning_region`.
     max_points: refuse larger grids (DharmError): the map holds 40 bytes per point.
+    client: a ``dask.distributed.Client`` (see `dharm.distributed`): the chunks run on
+        its workers, with results identical to a local scan; None runs here.
 
     Raises InputError naming the joint for an unknown joint, a range that is empty,
     inverted or not finite, or a count that is not a positive integer.
@@ -247,22 +250,24 @@ def scan(
     for a, values in enumerate(axes):
         grid[a, : len(values)] = values
     out = np.empty((5, total))
-    kernel = _k().measures_grid
-    starts = range(0, total, int(chunk))
-    if progress:
+    args = (robot.F, robot._types, pairs, q0, idx, grid, sizes)
+    spans = [(s, min(int(chunk), total - s)) for s in range(0, total, int(chunk))]
+    if client is not None:
+        _scan_on(
+            client, args, spans, out, f"scan {robot.name} {' × '.join(map(str, sizes))}", progress
+        )
+    elif progress:
         from rich.console import Console
         from rich.progress import Progress
 
         with Progress(console=Console(stderr=True), transient=False) as bar:
             task = bar.add_task(f"scan {robot.name} {' × '.join(map(str, sizes))}", total=total)
-            for start in starts:
-                count = min(int(chunk), total - start)
-                kernel(robot.F, robot._types, pairs, q0, idx, grid, sizes, start, count, out)
+            for start, count in spans:
+                out[:, start : start + count] = _scan_chunk(*args, start, count)
                 bar.advance(task, count)
     else:
-        for start in starts:
-            count = min(int(chunk), total - start)
-            kernel(robot.F, robot._types, pairs, q0, idx, grid, sizes, start, count, out)
+        for start, count in spans:
+            out[:, start : start + count] = _scan_chunk(*args, start, count)
     out.flags.writeable = False
     shape = tuple(int(s) for s in sizes)
     figures = {name: out[r].reshape(shape) for r, name in enumerate(_FIGURES)}
@@ -278,6 +283,30 @@ def scan(
         thresholds=th,
         **figures,
     )
+
+
+def _scan_chunk(F, types, pairs, q0, idx, grid, sizes, start, count) -> np.ndarray:
+    # One compiled call over grid points start..start+count-1; (5, count) figures.
+    part = np.empty((5, count))
+    _k().measures_grid(F, types, pairs, q0, idx, grid, sizes, start, count, part)
+    return part
+
+
+def _scan_on(client, args, spans, out, label, progress) -> None:
+    # The same chunks as a local scan, run by the cluster's workers.
+    from dharm.distributed.chunks import run_chunks
+
+    shared = client.scatter(list(args), broadcast=True, hash=False)
+    parts = run_chunks(
+        client,
+        _scan_chunk,
+        [(*shared, start, count) for start, count in spans],
+        label=label,
+        describe=lambda i: f"grid points {spans[i][0]}–{spans[i][0] + spans[i][1] - 1}",
+        progress=progress,
+    )
+    for (start, count), part in zip(spans, parts, strict=True):
+        out[:, start : start + count] = part
 
 
 def _is_int(x) -> bool:

@@ -1,0 +1,119 @@
+"""dharm on a real Dask LocalCluster of worker processes: the same results as one machine."""
+
+from __future__ import annotations
+
+import functools
+import os
+import signal
+import sys
+import threading
+import time
+
+import cloudpickle
+import numpy as np
+import pytest
+
+import dharm
+from dharm.distributed import ChunkError, ClusterError, chunk_size, connect, map_batches, session
+from dharm.distributed import fk as dist_fk
+from dharm.distributed import ik as dist_ik
+from dharm.errors import InputError
+from dharm.singularity import scan
+
+# Functions defined here travel to the workers by value (they cannot import this file).
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+@pytest.fixture(scope="module")
+def client():
+    with session("local:2") as c:
+        yield c
+
+
+def test_the_cluster_has_two_worker_processes(client):
+    workers = client.scheduler_info()["workers"]
+    assert len(workers) == 2
+    pids = client.run(os.getpid)
+    assert len(set(pids.values())) == 2 and os.getpid() not in pids.values()
+
+
+def test_scan_on_the_cluster_is_bit_identical(client):
+    robot = dharm.load("lwr4")
+    ranges = {"J2": (-2.0, 2.0, 40), "J4": (-2.0, 2.0, 30), "J6": (-1.0, 1.0, 20)}
+    q = np.full(7, 0.3)
+    local = scan(robot, ranges, q, chunk=5000)
+    remote = scan(robot, ranges, q, chunk=5000, client=client)
+    for name in ("sigma_min", "sigma_max", "condition", "manipulability", "parallel_index"):
+        assert np.array_equal(getattr(local, name), getattr(remote, name)), name
+    assert (remote.critical_region() == local.critical_region()).all()
+
+
+def test_fk_on_the_cluster_is_bit_identical(client):
+    robot = dharm.load("panda")
+    Q = robot.random_q(20_000, seed=3)
+    Q[5] = 1e4  # a large-angle block takes the single-configuration kernel, also remotely
+    assert np.array_equal(dist_fk(robot, Q, client=client, chunk=4096), robot.fk(Q))
+
+
+def test_batch_ik_on_the_cluster_finds_the_same_solutions(client):
+    robot = dharm.load("ur5")
+    T = robot.fk(robot.random_q(600, seed=4))
+    local = robot.ik(T)
+    remote = dist_ik(robot, T, client=client, chunk=128)
+    assert remote.success.all() and np.array_equal(remote.success, local.success)
+    assert np.array_equal(remote.q, local.q)
+    assert np.allclose(robot.fk(remote.q), T, atol=1e-9)
+
+
+def test_a_failing_chunk_names_its_rows_and_returns_nothing(client):
+    robot = dharm.load("planar3")
+    Q = robot.random_q(10_000, seed=5)
+    Q[9000, 1] = np.nan
+    with pytest.raises(ChunkError, match=r"rows 8192–9999") as err:
+        map_batches(robot.fk, Q, client=client, chunk=4096)
+    assert "q" in str(err.value) and len(str(err.value)) < 1000
+
+
+def _slow_fk(robot, Q):
+    time.sleep(0.2)
+    return robot.fk(Q)
+
+
+def test_a_worker_killed_mid_run_is_survived(client):
+    robot = dharm.load("planar3")
+    Q = robot.random_q(40 * 256, seed=6)
+    expected = robot.fk(Q)
+    before = client.run(os.getpid)
+    victim = min(before.values())
+
+    def kill_one():
+        time.sleep(1.0)
+        os.kill(victim, signal.SIGKILL)
+
+    killer = threading.Thread(target=kill_one)
+    killer.start()
+    got = map_batches(functools.partial(_slow_fk, robot), Q, client=client, chunk=256)
+    killer.join()
+    assert np.array_equal(got, expected)
+    client.wait_for_workers(2, timeout=60)
+    assert victim not in client.run(os.getpid).values()  # the kill really happened
+
+
+def test_chunk_rule_aligns_to_blocks_and_spreads_over_workers(client):
+    assert chunk_size(10, client) == 4096
+    size = chunk_size(10_000_000, client)
+    assert size % 4096 == 0 and 10_000_000 / size >= 4 * 2 - 1
+    assert chunk_size(100, client, chunk=7) == 7
+    with pytest.raises(InputError, match="chunk"):
+        chunk_size(100, client, chunk=0)
+
+
+def test_connect_explains_bad_specs_and_silent_schedulers():
+    with pytest.raises(InputError, match="local:N"):
+        connect(42)
+    with pytest.raises(InputError, match="N ≥ 1"):
+        connect("local:0")
+    t = time.perf_counter()
+    with pytest.raises(ClusterError, match="dask scheduler"):
+        connect("127.0.0.1:1", timeout=1.0)
+    assert time.perf_counter() - t < 30
