@@ -441,9 +441,18 @@ class Robot:
         shape = (self.n,) if size is None else (*np.atleast_1d(size), self.n)
         return rng.uniform(self.qlim[:, 0], self.qlim[:, 1], size=shape)
 
+    def to_dh(self, convention: str = "standard") -> Robot:
+        """Return the same arm described by a DH table (`robot.dh`); see `dharm.todh`.
+
+        Raises ModelError naming the joint pair whose axes prevent it.
+        """
+        from dharm.todh import to_dh
+
+        return to_dh(self, convention)
+
     def check(self):
-        """Return findings about suspicious but legal parts of the model (see dharm.model_check)."""
-        from dharm.model_check import check_robot
+        """Return findings about suspicious but legal parts of the model (see dharm.diagnostics)."""
+        from dharm.diagnostics import check_robot
 
         return check_robot(self)
 

@@ -31,8 +31,8 @@ def info(robot: str = ROBOT, tip: str = TIP, as_json: bool = JSON) -> None:
 
     Exits 1 when a kinematic self-check fails.
     """
+    from dharm.diagnostics import verify
     from dharm.io.files import load
-    from dharm.verify import verify
 
     r = load(robot, tip=tip)
     findings = r.check()
@@ -76,23 +76,24 @@ def _print_info(r, findings, checks) -> None:
     if r.source:
         con.print(f"[dim]source: {r.source}[/dim]")
     deg = 180 / math.pi
+    dh = _derived_dh(r, con)
     table = Table("joint", "type", "θ [°]", "d [m]", "a [m]", "α [°]", "limits", "speed", "dir")
     for i, name in enumerate(r.joint_names):
         rev = r.joint_types[i] == "revolute"
         unit = (deg, "°") if rev else (1.0, " m")
         lim = f"{r.qlim[i, 0] * unit[0]:.4g}{unit[1]} … {r.qlim[i, 1] * unit[0]:.4g}{unit[1]}"
         speed = f"{r.qd_max[i] * unit[0]:.4g}{unit[1]}/s"
-        dh = (
+        row = (
             [
-                f"{r.dh.rows[i, 0] * deg:.6g}",
-                f"{r.dh.rows[i, 1]:.6g}",
-                f"{r.dh.rows[i, 2]:.6g}",
-                f"{r.dh.rows[i, 3] * deg:.6g}",
+                f"{dh.rows[i, 0] * deg:.6g}",
+                f"{dh.rows[i, 1]:.6g}",
+                f"{dh.rows[i, 2]:.6g}",
+                f"{dh.rows[i, 3] * deg:.6g}",
             ]
-            if r.dh
+            if dh
             else ["—"] * 4
         )
-        table.add_row(name, r.joint_types[i], *dh, lim, speed, f"{r.directions[i]:+.0f}")
+        table.add_row(name, r.joint_types[i], *row, lim, speed, f"{r.directions[i]:+.0f}")
     con.print(table)
     if r.dh is not None and r.dh.convention.value == "modified":
         con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
@@ -109,3 +110,18 @@ def _print_info(r, findings, checks) -> None:
         con.print(
             f"self-check {mark} {c.name}: {c.worst:.2e} (bound {c.bound:.0e})", highlight=False
         )
+
+
+def _derived_dh(r, con):
+    # A URDF chain shows the standard DH table `to_dh` derives (its base and tool aside).
+    if r.dh is not None:
+        return r.dh
+    from dharm.errors import ModelError
+
+    try:
+        derived = r.to_dh()
+    except ModelError as exc:
+        con.print(f"[dim]no DH table: {exc}[/dim]")
+        return None
+    con.print("[dim]DH table derived by robot.to_dh() (standard; joint directions folded in)[/dim]")
+    return derived.dh

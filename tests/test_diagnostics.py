@@ -1,0 +1,32 @@
+"""Model findings: a link-scale jump between neighbouring rows is named by its row."""
+
+from __future__ import annotations
+
+import pytest
+
+import dharm
+from _robots import ur5_table
+
+
+@pytest.mark.parametrize("row,col,value", [(1, 2, -3.02), (2, 2, -3.9225), (3, 1, 109.15)])
+def test_scale_jump_named_by_row(row, col, value):
+    t = ur5_table()
+    t[row, col] = value
+    found = [str(f) for f in dharm.Robot.from_dh(t).check()]
+    field = "da"[col - 1]
+    assert any(
+        f.startswith(f"row {row + 1} (J{row + 1}) {field}") and "neighbours" in f for f in found
+    ), found
+
+
+@pytest.mark.parametrize("name", dharm.list_models())
+def test_builtin_models_have_no_scale_jump(name):
+    assert not [f for f in dharm.load(name).check() if "neighbours" in f.message]
+
+
+def test_old_module_names_still_import():
+    from dharm.model_check import check_robot
+    from dharm.verify import verify
+
+    r = dharm.Robot.from_dh(ur5_table())
+    assert check_robot(r) == [] and all(c.passed for c in verify(r))
