@@ -45,3 +45,7 @@ class OutputError(DharmError):
 
 class SingularityWarning(UserWarning):
     """A result is valid but near a singular configuration."""
+
+
+class CalibrationWarning(UserWarning):
+    """A calibration ran, but its data barely determine the result (poses too alike, few of them)."""
