@@ -117,3 +117,46 @@ def test_connect_explains_bad_specs_and_silent_schedulers():
     with pytest.raises(ClusterError, match="dask scheduler"):
         connect("127.0.0.1:1", timeout=1.0)
     assert time.perf_counter() - t < 30
+
+
+def _fleet_files(folder, count=20):
+    # Task files as a user would write them: short UR5 moves from one start, each its own
+    # direction and speed; a few pass the wrist singularity.
+    files = []
+    for k in range(count):
+        angle = 2 * np.pi * k / count
+        dx, dy = 0.05 * np.cos(angle), 0.05 * np.sin(angle)
+        body = f"""name: cell_move_{k:02d}
+robot: ur5
+units: {{length: m, angle: deg}}
+start: [10, -100, 90, -80, {-90 + 9 * k}, 0]
+servo_period: 0.002
+path:
+  - {{type: line, by: {{xyz: [{dx:.4f}, {dy:.4f}, -0.02]}}, speed: {0.1 + 0.01 * k:.3f}}}
+strategy: none
+controller: guarded
+"""
+        p = folder / f"cell_move_{k:02d}.yaml"
+        p.write_text(body, encoding="utf-8")
+        files.append(p)
+    return files
+
+
+def test_a_fleet_check_on_the_cluster_matches_local_runs(client, tmp_path):
+    files = _fleet_files(tmp_path)
+    local = dharm.check_many(files)
+    remote = dharm.check_many(files, client=client)
+    assert len(remote.results) == len(files) == 20
+    assert remote.rows() == local.rows()
+    for a, b in zip(local.results, remote.results, strict=True):
+        assert a.task.name == b.task.name
+        assert np.array_equal(a.trajectory.q, b.trajectory.q)
+    assert {row["task"] for row in remote.rows()} == {f.stem for f in files}
+
+
+def test_a_fleet_stops_on_a_bad_file_before_any_work(client, tmp_path):
+    files = _fleet_files(tmp_path, count=2)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("name: bad\nrobot: ur5\nstart: [0, 0]\npath: []\n", encoding="utf-8")
+    with pytest.raises(dharm.TaskFileError, match="bad.yaml"):
+        dharm.check_many([*files, bad], client=client)

@@ -47,7 +47,14 @@ def replan(robot, path, q0, **options):
     return _replan(robot, path, q0, **options)
 
 
-_SUBPACKAGES = ("app", "ik", "io", "motion", "singularity", "viz")
+_SUBPACKAGES = ("app", "distributed", "ik", "io", "motion", "singularity", "viz")
+
+
+def check_many(tasks, client=None, *, progress: bool = False):
+    """Check many task files or built-in tasks, here or on Dask; see `dharm.app.fleet.check_many`."""
+    from dharm.app.fleet import check_many as _check_many
+
+    return _check_many(tasks, client, progress=progress)
 
 
 def __getattr__(name):
@@ -64,7 +71,9 @@ def __getattr__(name):
 
 
 __all__ = [
+    "check_many",
     "app",
+    "distributed",
     "Convention",
     "dh_transform",
     "DharmError",

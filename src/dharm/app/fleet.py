@@ -1,0 +1,93 @@
+"""Many checks at once: every task of a production line, here or on a Dask cluster."""
+
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass
+
+from dharm.app.pipeline import CheckResult, run_check
+from dharm.app.task import Task, builtin_task_path, load_task
+from dharm.errors import InputError
+
+__all__ = ["FleetResult", "check_many", "resolve_task"]
+
+
+def resolve_task(spec) -> Task:
+    """Return the Task for a Task, a task file path, or a built-in task name."""
+    if isinstance(spec, Task):
+        return spec
+    if not isinstance(spec, (str, pathlib.Path)):
+        raise InputError(
+            f"tasks: expected task files, built-in task names or Task objects, got {spec!r}"
+        )
+    p = pathlib.Path(spec)
+    if p.suffix.lower() in (".yaml", ".yml", ".json") or p.exists():
+        return load_task(p)
+    return load_task(builtin_task_path(str(spec)))
+
+
+@dataclass(frozen=True)
+class FleetResult:
+    """One CheckResult per task, in the order given, and a summary table."""
+
+    results: tuple[CheckResult, ...]
+
+    def rows(self) -> list[dict]:
+        """Return one summary row per task: name, robot, verdict, exit code, key figures."""
+        out = []
+        for r in self.results:
+            tr = r.trajectory
+            out.append(
+                {
+                    "task": r.task.name,
+                    "source": str(r.task.source) if r.task.source else None,
+                    "robot": r.task.robot.name,
+                    "verdict": _verdict(r),
+                    "exit_code": 0 if _verdict(r) == "safe" else 1,
+                    "peak_speed_ratio": float(tr.peak_speed_ratio),
+                    "peak_pos_error_m": float(tr.peak_pos_error),
+                    "screen": r.screen.verdict,
+                }
+            )
+        return out
+
+    @property
+    def all_safe(self) -> bool:
+        """True when every task's verdict is safe."""
+        return all(_verdict(r) == "safe" for r in self.results)
+
+    def __repr__(self) -> str:
+        safe = sum(_verdict(r) == "safe" for r in self.results)
+        return f"FleetResult({len(self.results)} tasks, {safe} safe)"
+
+
+def _verdict(result: CheckResult) -> str:
+    return result.verdict if hasattr(result, "verdict") else ("safe" if result.safe else "unsafe")
+
+
+def check_many(tasks, client=None, *, progress: bool = False) -> FleetResult:
+    """Run `dharm check` on every task; return a FleetResult (one CheckResult per task).
+
+    tasks: task files, built-in task names or Task objects. Every file is read here
+        first, so a bad file stops the run before any work, naming the file.
+    client: a ``dask.distributed.Client`` (see `dharm.distributed`): one task per chunk
+        on its workers; None runs them here, one after another. Results are the same.
+    """
+    if isinstance(tasks, (str, pathlib.Path, Task)):
+        tasks = [tasks]
+    loaded = [resolve_task(t) for t in tasks]
+    if not loaded:
+        raise InputError("tasks: expected at least one task")
+    if client is None:
+        return FleetResult(tuple(run_check(t) for t in loaded))
+    from dharm.distributed.chunks import run_chunks
+
+    results = run_chunks(
+        client,
+        run_check,
+        [(t,) for t in loaded],
+        label=f"check of {len(loaded)} tasks",
+        describe=lambda i: f"task {loaded[i].source or loaded[i].name}",
+        progress=progress,
+    )
+    return FleetResult(tuple(results))
