@@ -160,3 +160,25 @@ def test_a_fleet_stops_on_a_bad_file_before_any_work(client, tmp_path):
     bad.write_text("name: bad\nrobot: ur5\nstart: [0, 0]\npath: []\n", encoding="utf-8")
     with pytest.raises(dharm.TaskFileError, match="bad.yaml"):
         dharm.check_many([*files, bad], client=client)
+
+
+def test_dharm_map_runs_on_a_local_cluster(tmp_path):
+    import subprocess
+
+    out = tmp_path / "map.npz"
+    args = ["map", "lwr4", "--joints", "J4,J6", "--res", "30", "--out", str(out)]
+    fixed = ["--at", "0.2,0.3,0.1,0.4,0.5,0.6,0.7"]
+    run = subprocess.run(
+        [sys.executable, "-m", "dharm", *args, *fixed, "--dask", "local:2"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+    assert run.returncode == 0, run.stderr
+    remote = dharm.singularity.SingularityMap.load(out)
+    local = scan(
+        dharm.load("lwr4"),
+        {"J4": (*remote.axes[0][[0, -1]], 30), "J6": (*remote.axes[1][[0, -1]], 30)},
+        remote.fixed,
+    )
+    assert np.array_equal(remote.parallel_index, local.parallel_index)

@@ -41,3 +41,20 @@ def joint_values(robot, values: list[float], degrees: bool):
         revolute = np.array([t == "revolute" for t in robot.joint_types])
         q = np.where(revolute, np.radians(q), q)
     return q
+
+
+DASK = typer.Option(
+    None,
+    "--dask",
+    help="Run on a Dask cluster: a scheduler address (host:8786) or local[:N] for N local worker processes.",
+)
+
+
+def on_cluster(spec, work):
+    """Return work(client): client None when spec is None, else a Dask client for spec."""
+    if spec is None:
+        return work(None)
+    from dharm.distributed import session
+
+    with session(spec) as client:
+        return work(client)

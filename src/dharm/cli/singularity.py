@@ -8,7 +8,7 @@ import sys
 
 import typer
 
-from dharm.cli._common import DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values
+from dharm.cli._common import DASK, DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values, on_cluster
 
 
 @app.command(context_settings=NUMBERS)
@@ -63,6 +63,7 @@ def map_command(
         None, "--at", help="Values of the other joints, comma separated [rad] (default 0)."
     ),
     tip: str = TIP,
+    dask: str = DASK,
 ) -> None:
     """Scan the singularity measures over a grid of joints (each over its limits) and save the map."""
     import numpy as np
@@ -80,7 +81,9 @@ def map_command(
             fixed = np.array([float(v) for v in at.replace(",", " ").split()])
         except ValueError:
             raise InputError(f"--at: expected {r.n} comma-separated numbers, got {at!r}") from None
-    smap = scan(r, ranges, fixed, progress=sys.stderr.isatty())
+    smap = on_cluster(
+        dask, lambda client: scan(r, ranges, fixed, progress=sys.stderr.isatty(), client=client)
+    )
     smap.save(out)
     crit = smap.critical_region()
     print(
