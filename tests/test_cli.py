@@ -169,3 +169,121 @@ def test_check_out_under_a_file_is_one_line_exit_2_before_the_work(monkeypatch, 
         assert code == 2 and err.startswith("dharm: error: ") and err.count("\n") == 1
         assert "existing file" in err
     assert plain.read_text() == ""
+
+
+def _strict_json(text):
+    def refuse(name):
+        raise ValueError(f"not JSON: {name}")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_angles_outside_the_limits_ask_about_deg(monkeypatch, capsys):
+    code, out, err = run(monkeypatch, capsys, "fk", "ur5", "0", "-90", "0", "-90", "0", "0")
+    assert code == 2 and out == "" and err.count("\n") == 1
+    assert "-90 rad is outside" in err and "J2" in err and "did you mean --deg?" in err
+    # With --deg the same numbers are fine; a value no unit can explain gets no hint.
+    code, _, err = run(monkeypatch, capsys, "fk", "ur5", "0", "-400", "0", "0", "0", "0", "--deg")
+    assert code == 2 and "-400° is outside [-360, 360]° for J2" in err and "--deg?" not in err
+    for option in ("--from", "--at"):
+        args = (
+            ["ik", "ur5", "0.4", "0.1", "0.3", "3", "0", "0", "--from", "0,-90,0,-90,0,0"]
+            if option == "--from"
+            else ["map", "ur5", "--joints", "J5", "--at", "0,-90,0,-90,0,0"]
+        )
+        code, _, err = run(monkeypatch, capsys, *args)
+        assert code == 2 and err.startswith(f"dharm: error: {option}: -90 rad") and "--deg?" in err
+
+
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (["fk"], "missing argument 'robot'"),
+        (["fk", "ur5"], "missing argument 'q'"),
+        (["map", "ur5"], "missing option '--joints'"),
+        (["map", "ur5", "--joints", "J5", "--res", "many"], "'--res'"),
+        (["no-such-command"], "No such command"),
+        (["ik", "ur5", "0.4", "0.1", "0.3", "3", "0", "0", "--copies"], "add --all"),
+    ],
+)
+def test_usage_errors_are_one_line_without_a_box(monkeypatch, capsys, args, words):
+    code, out, err = run(monkeypatch, capsys, *args)
+    assert code == 2 and out == ""
+    assert err.startswith("dharm: error: ") and err.count("\n") == 1 and words in err
+    assert "╭" not in err and "Usage:" not in err
+
+
+def test_help_keeps_the_units(monkeypatch, capsys):
+    code, out, _ = run(monkeypatch, capsys, "escape", "--help")
+    assert code == 0 and "[m]" in out and "[rad or m]" in out
+    code, out, _ = run(monkeypatch, capsys, "fk", "--help")
+    assert code == 0 and "[rad, or deg with --deg; m]" in out
+
+
+def test_ik_all_folds_whole_turn_copies_nearest_zero_first(monkeypatch, capsys):
+    robot = dharm.load("ur5")
+    target = ["0.4", "0.1", "0.3", "180", "0", "0", "--deg"]
+    code, out, _ = run(monkeypatch, capsys, "ik", "ur5", *target, "--all", "--json")
+    data = _strict_json(out)
+    Q = np.radians(data["solutions"])
+    assert code == 0 and Q.shape == (8, 6)  # a UR arm has 8 solutions, not 512 copies
+    T = dharm.se3.pose([0.4, 0.1, 0.3], rpy=[180, 0, 0], degrees=True)
+    for q in Q:
+        pos, rot = dharm.se3.pose_error(robot.fk(q), T)
+        assert pos < 1e-9 and rot < 1e-9
+    # Distinct: no two differ only by whole turns; nearest the zero configuration first.
+    wrapped = (Q + np.pi) % (2 * np.pi) - np.pi
+    gaps = np.abs(wrapped[:, None] - wrapped[None]).max(axis=2) + np.eye(8)
+    assert gaps.min() > 1e-3
+    norms = np.linalg.norm(Q, axis=1)
+    assert np.all(np.diff(norms) >= -1e-12)
+    assert sum(data["copies"]) + 8 == len(robot.ik_all(T))
+    code, out, _ = run(monkeypatch, capsys, "ik", "ur5", *target, "--all", "--copies")
+    assert code == 0 and out.count("copy") == sum(data["copies"])
+    # With --from the reference moves to that configuration.
+    q_from = ",".join(f"{v:.6f}" for v in np.degrees(Q[5]))
+    code, out, _ = run(
+        monkeypatch, capsys, "ik", "ur5", *target, "--all", "--json", "--from", q_from
+    )
+    assert np.abs(np.radians(_strict_json(out)["solutions"][0]) - Q[5]).max() < 1e-5
+
+
+def test_map_writes_what_is_asked_for(monkeypatch, capsys, tmp_path):
+    png = tmp_path / "m.png"
+    code, out, _ = run(
+        monkeypatch, capsys, "map", "lwr4", "--joints", "J4,J6", "--res", "15",
+        "--png", str(png), "--at", "0,30,0,0,0,0,0", "--deg",
+    )  # fmt: skip
+    assert code == 0 and png.stat().st_size > 5000 and _names_in(tmp_path) == ["m.png"]
+    assert "note:" not in out  # J2 = 30°: the map shows J4's and J6's own singularities
+    code, out, _ = run(monkeypatch, capsys, "map", "lwr4", "--joints", "J4,J6", "--res", "5")
+    assert code == 0 and "100.0% critical" in out and "--at" in out and "nothing written" in out
+
+
+def _names_in(folder):
+    return sorted(p.name for p in folder.iterdir())
+
+
+def test_escape_error_says_what_to_change(monkeypatch, capsys):
+    q = "0,-1.2,1.4,-1.6,0.001,0.3"
+    code, _, err = run(
+        monkeypatch, capsys, "escape", "ur5", "2", "0", "0", "0", "0", "0", "--from", q
+    )
+    assert code == 2 and "from the tool pose at q_now" in err and "dharm fk" in err
+
+
+def test_json_outputs_are_strict(monkeypatch, capsys):
+    for args in (
+        ["measures", "ur5", "0", "-90", "0", "-90", "0", "0", "--deg", "--json"],
+        ["info", "planar3", "--json"],
+        ["fk", "planar3", "0", "0", "0", "--json"],
+    ):
+        _, out, _ = run(monkeypatch, capsys, *args)
+        _strict_json(out)
+
+
+def test_info_table_cuts_nothing_at_80_columns(monkeypatch, capsys):
+    monkeypatch.setenv("COLUMNS", "80")
+    code, out, _ = run(monkeypatch, capsys, "info", "ur5")
+    assert code == 0 and "…" not in out and "d [m]" in out and "0.089159" in out
+    assert max(len(line) for line in out.splitlines()) <= 80

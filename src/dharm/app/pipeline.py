@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.app.judge import judge
 from dharm.app.task import Task
 from dharm.motion.replanning import ReplanResult, replan
@@ -28,6 +29,8 @@ class CheckResult:
     its speed and position limits, completes the path and tracks it within 1 mm;
     problems: why not, in words; seconds: wall time per stage.
     """
+
+    __repr__ = short_repr
 
     task: Task
     screen: ScreenReport

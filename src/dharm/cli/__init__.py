@@ -1,6 +1,6 @@
 """The `dharm` command: look at a model, run its kinematics, check it.
 
-Errors print one line (``dharm: error: …``) and exit with code 2; no traceback.
+Errors print one line (``dharm: error: …``) and exit with code 2; no traceback, no box.
 Each topic is one module that adds its commands to `app`; a new topic is a new module
 imported below.
 """
@@ -16,22 +16,74 @@ from dharm.errors import DharmError
 
 __all__ = ["app", "main"]
 
+#: Longest error line printed [characters]; the rest is cut.
+MAX_MESSAGE = 600
 
-def main() -> None:
-    """Entry point of the `dharm` console script."""
+
+def _one_line(text: str) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= MAX_MESSAGE else text[: MAX_MESSAGE - 1] + "…"
+
+
+def _fail(message: str, code: int = 2):
+    print(f"dharm: error: {_one_line(message)}", file=sys.stderr)
+    sys.exit(code)
+
+
+def _click_exceptions():
+    # Recent Typer vendors its own copy of Click, whose exceptions are the ones raised;
+    # older Typer uses Click itself.
     try:
-        app()
+        from typer._click import exceptions
+    except ImportError:
+        from click import exceptions
+    return exceptions
+
+
+def _usage(exc) -> str:
+    # Click's "Usage: … Try '… --help'" box, as one line that names the command.
+    click = _click_exceptions()
+    ctx = exc.ctx
+    where = ctx.command_path if ctx is not None else "dharm"
+    message = exc.format_message()
+    if isinstance(exc, click.MissingParameter) or isinstance(exc, click.BadParameter):
+        message = message[0].lower() + message[1:]
+    hint = f" (see `{where} --help`)" if ctx is not None else ""
+    return f"{where}: {message.rstrip('.')}{hint}"
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the `dharm` console script."""
+    import typer
+
+    click = _click_exceptions()
+    command = typer.main.get_command(app)
+    try:
+        code = command.main(args=argv, prog_name="dharm", standalone_mode=False)
+    except click.NoArgsIsHelpError as exc:  # `dharm` or `dharm fk` alone
+        print(exc.ctx.get_help() if exc.ctx is not None else exc.format_message())
+        sys.exit(0 if exc.ctx is None or exc.ctx.parent is None else 2)
+    except click.UsageError as exc:
+        _fail(_usage(exc))
+    except click.ClickException as exc:
+        _fail(exc.format_message(), exc.exit_code if exc.exit_code else 2)
+    except (typer.Abort, KeyboardInterrupt):
+        print("dharm: interrupted", file=sys.stderr)
+        sys.exit(130)
     except DharmError as exc:
-        print(f"dharm: error: {exc}", file=sys.stderr)
-        sys.exit(2)
+        _fail(str(exc))
+    except BrokenPipeError:  # `dharm … | head`
+        sys.exit(1)
     except Exception as exc:  # a bug in dharm: still one line, and how to see more
         print(
-            f"dharm: internal error: {type(exc).__name__}: {exc} (set DHARM_DEBUG=1 for the traceback)",
+            f"dharm: internal error: {type(exc).__name__}: {_one_line(exc)} "
+            "(set DHARM_DEBUG=1 for the traceback)",
             file=sys.stderr,
         )
         if os.environ.get("DHARM_DEBUG"):
             raise
         sys.exit(3)
+    sys.exit(code if isinstance(code, int) else 0)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,8 @@ app = typer.Typer(
     no_args_is_help=True,
     help="dharm: serial robot arms from DH tables or URDF — kinematics, IK, singularities.",
     pretty_exceptions_enable=False,
+    # Plain help text: rich markup would eat the units in square brackets ("[m]").
+    rich_markup_mode=None,
 )
 # Joint values such as -1.57 must reach the command as numbers, not as unknown options.
 NUMBERS = {"ignore_unknown_options": True}
@@ -17,7 +19,10 @@ ROBOT = typer.Argument(
     ..., help="Built-in robot name (see `dharm robots`) or a .yaml/.json/.urdf file."
 )
 DEG = typer.Option(
-    False, "--deg", help="Joint angles in degrees (prismatic joints stay in metres)."
+    False,
+    "--deg",
+    help="Joint angles and rpy in degrees, wherever the command reads angles "
+    "(prismatic joints stay in metres).",
 )
 JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
 TIP = typer.Option(None, "--tip", help="URDF tip link, for a branching tree.")
@@ -29,17 +34,63 @@ def console():
     return Console()
 
 
-def joint_values(robot, values: list[float], degrees: bool):
+def print_json(data) -> None:
+    """Print `data` as strict JSON (no NaN/Infinity literals: null or "inf")."""
+    from dharm.io.jsontext import dumps
+
+    print(dumps(data))
+
+
+def numbers(text: str, option: str, count: int | None = None) -> list[float]:
+    """Return the numbers of a comma/space separated option value, or raise InputError."""
+    from dharm.errors import InputError
+
+    expected = f"{count} comma-separated numbers" if count else "comma-separated numbers"
+    try:
+        values = [float(v) for v in text.replace(",", " ").split()]
+    except ValueError:
+        raise InputError(f"{option}: expected {expected}, got {text!r}") from None
+    if count is not None and len(values) != count:
+        raise InputError(f"{option}: expected {expected}, got {len(values)} in {text!r}")
+    return values
+
+
+def joint_values(robot, values, degrees: bool, *, option: str = "Q", limits: bool = True):
+    """Return joint values (n,) in SI from the command line, checked against the limits.
+
+    A value outside its joint's limits is refused; when the same number read in degrees
+    would fit, the message asks whether ``--deg`` was meant.
+    """
     import numpy as np
 
-    from dharm.errors import ShapeError
+    from dharm.errors import InputError, ShapeError
 
-    q = np.array(values, dtype=float)
-    if q.shape != (robot.n,):
-        raise ShapeError(f"Q: expected {robot.n} joint values for {robot.name}, got {q.size}")
-    if degrees:
-        revolute = np.array([t == "revolute" for t in robot.joint_types])
-        q = np.where(revolute, np.radians(q), q)
+    raw = np.array(values, dtype=float)
+    if raw.shape != (robot.n,):
+        raise ShapeError(
+            f"{option}: expected {robot.n} joint values for {robot.name} "
+            f"({', '.join(robot.joint_names)}), got {raw.size}"
+        )
+    if not np.isfinite(raw).all():
+        raise InputError(f"{option}: expected finite joint values, got {values}")
+    revolute = np.array([t == "revolute" for t in robot.joint_types])
+    q = np.where(revolute, np.radians(raw), raw) if degrees else raw
+    if not limits:
+        return q
+    tol = 1e-9
+    for i, name in enumerate(robot.joint_names):
+        lo, hi = robot.qlim[i]
+        if lo - tol <= q[i] <= hi + tol:
+            continue
+        if not revolute[i]:
+            unit, scale = " m", 1.0
+        else:
+            unit, scale = ("°", 180 / np.pi) if degrees else (" rad", 1.0)
+        got = f"{raw[i]:g}{unit}"
+        msg = f"{option}: {got} is outside [{lo * scale:.4g}, {hi * scale:.4g}]{unit} for {name}"
+        if revolute[i] and not degrees and lo - tol <= np.radians(raw[i]) <= hi + tol:
+            msg += ": did you mean --deg?"
+        raise InputError(msg)
     return q
 
 

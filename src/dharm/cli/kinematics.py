@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
 import typer
 
-from dharm.cli._common import DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values
+from dharm.cli._common import DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values, numbers, print_json
 
 
 @app.command(context_settings=NUMBERS)
@@ -19,7 +17,7 @@ def fk(
     tip: str = TIP,
     as_json: bool = JSON,
 ) -> None:
-    """Print the tool pose T_base_tool for joint values Q."""
+    """Print the tool pose T_base_tool for joint values Q (inside the joint limits)."""
     from dharm.io.files import load
     from dharm.se3 import as_quat, as_xyz_rpy
 
@@ -31,7 +29,7 @@ def fk(
         out = {"robot": r.name, "q": qv.tolist(), "T_base_tool": T.tolist(), "xyz": xyz.tolist()}
         out["rpy_deg" if deg else "rpy"] = rpy.tolist()
         out["quat_xyzw"] = as_quat(T).tolist()
-        print(json.dumps(out))
+        print_json(out)
         return
     unit = "deg" if deg else "rad"
     # Adding 0.0 turns -0.0 into 0.0 so the printout shows no "-0.000000".
@@ -52,10 +50,18 @@ def ik(
     ),
     deg: bool = DEG,
     all_solutions: bool = typer.Option(
-        False, "--all", help="Every solution, nearest to --from first."
+        False,
+        "--all",
+        help="Every distinct solution (whole-turn copies folded), nearest to --from "
+        "(or to zero) first.",
+    ),
+    copies: bool = typer.Option(
+        False, "--copies", help="With --all: also list each solution's whole-turn (2π) copies."
     ),
     start: str = typer.Option(
-        None, "--from", help="Start / reference joint values, comma separated."
+        None,
+        "--from",
+        help="Start / reference joint values, comma separated [rad, or deg with --deg; m].",
     ),
     tip: str = TIP,
     as_json: bool = JSON,
@@ -70,53 +76,35 @@ def ik(
     r = load(robot, tip=tip)
     if len(pose_values) != 6:
         raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(pose_values)}")
+    if copies and not all_solutions:
+        raise InputError("--copies: lists the copies of --all's solutions; add --all")
     T = pose(pose_values[:3], rpy=pose_values[3:], degrees=deg)
     q_from = None
     if start is not None:
-        try:
-            values = [float(v) for v in start.replace(",", " ").split()]
-        except ValueError:
-            raise InputError(
-                f"--from: expected {r.n} comma-separated numbers, got {start!r}"
-            ) from None
-        q_from = joint_values(r, values, deg)
+        q_from = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")
     revolute = np.array([t == "revolute" for t in r.joint_types])
 
     def show(q):
-        return np.where(revolute, np.degrees(q), q) if deg else q
+        return np.where(revolute, np.degrees(q), q) if deg else np.asarray(q)
 
     unit = "deg" if deg else "rad"
     if all_solutions:
-        Q = r.ik_all(T, q_from)
-        if as_json:
-            print(json.dumps({"robot": r.name, "solutions": show(Q).tolist(), "unit": unit}))
-        else:
-            print(
-                f"{len(Q)} solution(s) inside the limits [{unit}], nearest first:"
-                if len(Q)
-                else "no solution inside the limits"
-            )
-            for q in show(Q):
-                print("  " + " ".join(f"{v: .6f}" for v in q))
-        if not len(Q):
-            raise typer.Exit(1)
+        _print_all(r, T, q_from, copies, as_json, show, unit)
         return
     res = r.ik(T, q_from)
     if as_json:
-        print(
-            json.dumps(
-                {
-                    "robot": r.name,
-                    "success": res.success,
-                    "q": show(res.q).tolist(),
-                    "unit": unit,
-                    "pos_error": res.pos_error,
-                    "rot_error": res.rot_error,
-                    "iterations": res.iterations,
-                    "restarts": res.restarts,
-                    "reason": res.reason,
-                }
-            )
+        print_json(
+            {
+                "robot": r.name,
+                "success": res.success,
+                "q": show(res.q).tolist(),
+                "unit": unit,
+                "pos_error": res.pos_error,
+                "rot_error": res.rot_error,
+                "iterations": res.iterations,
+                "restarts": res.restarts,
+                "reason": res.reason,
+            }
         )
     else:
         print("solved" if res.success else "NOT solved: " + res.reason)
@@ -125,4 +113,43 @@ def ik(
             f"error: {res.pos_error:.2e} m, {res.rot_error:.2e} rad ({res.iterations} iterations, {res.restarts} restarts)"
         )
     if not res.success:
+        raise typer.Exit(1)
+
+
+def _print_all(r, T, q_from, copies, as_json, show, unit) -> None:
+    from dharm.ik.multi import fold_turns
+
+    Q = r.ik_all(T, q_from)
+    distinct, groups = fold_turns(r, Q, q_from)
+    near = "--from" if q_from is not None else "zero"
+    if as_json:
+        data = {
+            "robot": r.name,
+            "unit": unit,
+            "nearest_to": near,
+            "solutions": show(distinct).tolist(),
+            "copies": [len(g) - 1 for g in groups],
+        }
+        if copies:
+            data["all"] = [show(g).tolist() for g in groups]
+        print_json(data)
+    elif not len(Q):
+        print("no solution inside the limits")
+    else:
+        extra = len(Q) - len(distinct)
+        folded = (
+            f"; {extra} whole-turn copies folded (--copies lists them)"
+            if extra and not copies
+            else ""
+        )
+        print(
+            f"{len(distinct)} distinct solution(s) inside the limits [{unit}], nearest to {near} first{folded}:"
+        )
+        for q, g in zip(show(distinct), groups, strict=True):
+            more = f"   (+{len(g) - 1} copies)" if len(g) > 1 and not copies else ""
+            print("  " + " ".join(f"{v: .6f}" for v in q) + more)
+            if copies:
+                for c in show(g[1:]):
+                    print("    copy " + " ".join(f"{v: .6f}" for v in c))
+    if not len(Q):
         raise typer.Exit(1)

@@ -2,26 +2,31 @@
 
 from __future__ import annotations
 
-import json
 import math
 
 import typer
 
 from dharm.cli._common import JSON, ROBOT, TIP, app, console
+from dharm.io.jsontext import dumps
 
 
 @app.command()
 def robots() -> None:
     """List the built-in robots."""
+    from rich import box
+    from rich.markup import escape
     from rich.table import Table
 
     from dharm.io.files import load
     from dharm.models import list_models
 
-    table = Table("name", "joints", "convention", "description")
+    table = Table("name", "joints", "convention", box=box.SIMPLE_HEAD)
+    table.add_column("description", overflow="fold")
     for name in list_models():
         r = load(name)
-        table.add_row(name, str(r.n), r.dh.convention.value if r.dh else "urdf", r.description)
+        first = r.description.split(". ")[0].rstrip(".")  # `dharm info NAME` has the rest
+        convention = r.dh.convention.value if r.dh else "urdf"
+        table.add_row(name, str(r.n), convention, escape(first))
     console().print(table)
 
 
@@ -38,7 +43,7 @@ def info(robot: str = ROBOT, tip: str = TIP, as_json: bool = JSON) -> None:
     findings = r.check()
     checks = verify(r)
     if as_json:
-        print(json.dumps(_info_dict(r, findings, checks), indent=2))
+        print(dumps(_info_dict(r, findings, checks), indent=2))
     else:
         _print_info(r, findings, checks)
     if not all(c.passed for c in checks):
@@ -66,22 +71,30 @@ def _info_dict(r, findings, checks) -> dict:
 
 
 def _print_info(r, findings, checks) -> None:
+    from rich import box
+    from rich.markup import escape
     from rich.table import Table
 
     con = console()
     origin = f"{r.dh.convention.value} DH" if r.dh else "URDF chain"
-    con.print(f"[bold]{r.name}[/bold]: {r.n} joints, {origin}")
+    con.print(f"[bold]{escape(r.name)}[/bold]: {r.n} joints, {origin}")
     if r.description:
-        con.print(r.description)
+        con.print(escape(r.description))
     if r.source:
-        con.print(f"[dim]source: {r.source}[/dim]")
+        con.print(f"[dim]source: {escape(r.source)}[/dim]")
     deg = 180 / math.pi
     dh = _derived_dh(r, con)
-    table = Table("joint", "type", "θ [°]", "d [m]", "a [m]", "α [°]", "limits", "speed", "dir")
+    # Every cell folds rather than being cut with "…", so a narrow terminal loses nothing.
+    heads = ("joint", "type", "θ [°]", "d [m]", "a [m]", "α [°]", "limits", "speed", "dir")
+    table = Table(box=box.SIMPLE_HEAD, pad_edge=False)
+    for head in heads:
+        align = "left" if head in heads[:2] else "right"
+        table.add_column(escape(head), overflow="fold", justify=align)
     for i, name in enumerate(r.joint_names):
         rev = r.joint_types[i] == "revolute"
         unit = (deg, "°") if rev else (1.0, " m")
-        lim = f"{r.qlim[i, 0] * unit[0]:.4g}{unit[1]} … {r.qlim[i, 1] * unit[0]:.4g}{unit[1]}"
+        lo, hi = r.qlim[i] * unit[0]
+        lim = f"±{hi:.4g}{unit[1]}" if lo == -hi else f"{lo:.4g}…{hi:.4g}{unit[1]}"
         speed = f"{r.qd_max[i] * unit[0]:.4g}{unit[1]}/s"
         row = (
             [
@@ -98,11 +111,11 @@ def _print_info(r, findings, checks) -> None:
     if r.dh is not None and r.dh.convention.value == "modified":
         con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
     watched = ", ".join("–".join(g) for g in r.watched) or "none"
-    con.print(f"parallel index watches: {watched}")
+    con.print(f"parallel index watches: {escape(watched)}")
     if findings:
         con.print("[yellow]check findings:[/yellow]")
         for f in findings:
-            con.print(f"  [yellow]![/yellow] {f}")
+            con.print(f"  [yellow]![/yellow] {escape(str(f))}")
     else:
         con.print("check findings: none")
     for c in checks:

@@ -2,13 +2,24 @@
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 
 import typer
 
-from dharm.cli._common import DASK, DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values, on_cluster
+from dharm.cli._common import (
+    DASK,
+    DEG,
+    JSON,
+    NUMBERS,
+    ROBOT,
+    TIP,
+    app,
+    joint_values,
+    numbers,
+    on_cluster,
+    print_json,
+)
 
 
 @app.command(context_settings=NUMBERS)
@@ -32,21 +43,18 @@ def measures(
         "robot": r.name,
         "sigma_min": m.sigma_min,
         "sigma_max": m.sigma_max,
-        "condition": m.condition if math.isfinite(m.condition) else "inf",
+        "condition": m.condition,
         "manipulability": m.manipulability,
         "parallel_index": m.parallel_index,
         "watched": [list(g) for g in r.watched],
         "state": st,
     }
     if as_json:
-        print(json.dumps(data))
+        print_json(data)  # an infinite condition number is the string "inf"
         return
     for key in ("sigma_min", "condition", "manipulability", "parallel_index"):
-        print(
-            f"{key:15s} {data[key]:.6g}"
-            if not isinstance(data[key], str)
-            else f"{key:15s} {data[key]}"
-        )
+        v = data[key]
+        print(f"{key:15s} {v:.6g}" if math.isfinite(v) else f"{key:15s} inf")
     print(f"{'state':15s} {st} (P 0.95/0.99, σ_min 0.02/0.005)")
 
 
@@ -56,53 +64,91 @@ def map_command(
     joints: str = typer.Option(
         ..., "--joints", help="Joints to scan, comma separated (e.g. J4,J5,J6)."
     ),
-    res: int = typer.Option(50, "--res", help="Grid points per joint."),
-    out: str = typer.Option(..., "--out", help="Output .npz file."),
-    png: str = typer.Option(None, "--png", help="Also plot slices to this PNG."),
+    res: int = typer.Option(50, "--res", min=1, help="Grid points per joint."),
+    out: str = typer.Option(None, "--out", help="Write the map to this .npz file."),
+    png: str = typer.Option(None, "--png", help="Plot the map (slices) to this PNG."),
     at: str = typer.Option(
-        None, "--at", help="Values of the other joints, comma separated [rad] (default 0)."
+        None,
+        "--at",
+        help="Values of all joints, comma separated [rad, or deg with --deg; m]; the scanned "
+        "joints' entries are ignored (default: 0 for every other joint).",
     ),
+    deg: bool = DEG,
     tip: str = TIP,
     dask: str = DASK,
 ) -> None:
-    """Scan the singularity measures over a grid of joints (each over its limits) and save the map."""
-    import numpy as np
+    """Scan the singularity measures over a grid of joints (each over its limits).
+
+    Writes what is asked for: the map with --out, a picture with --png (either alone
+    is enough); with neither, prints the summary only.
+    """
 
     from dharm.errors import InputError
+    from dharm.io.atomic import check_folder
     from dharm.io.files import load
     from dharm.singularity.scan import scan
 
     r = load(robot, tip=tip)
     names = [j.strip() for j in joints.split(",") if j.strip()]
+    if not names:
+        raise InputError(f"--joints: expected joint names such as J4,J6, got {joints!r}")
     ranges = {j: (*r.qlim[r.joint_index(j)], res) for j in names}
     fixed = None
     if at is not None:
-        try:
-            fixed = np.array([float(v) for v in at.replace(",", " ").split()])
-        except ValueError:
-            raise InputError(f"--at: expected {r.n} comma-separated numbers, got {at!r}") from None
+        raw = numbers(at, "--at", r.n)
+        for j in names:  # scanned joints take the grid's values, whatever --at says
+            raw[r.joint_index(j)] = 0.0
+        fixed = joint_values(r, raw, deg, option="--at")
+    for target in (out, png):
+        if target is not None:
+            from pathlib import Path
+
+            check_folder(Path(target).parent)
     smap = on_cluster(
         dask, lambda client: scan(r, ranges, fixed, progress=sys.stderr.isatty(), client=client)
     )
-    smap.save(out)
     crit = smap.critical_region()
     print(
         f"map of {r.name} over {', '.join(names)} ({crit.size} points): {crit.mean():.1%} critical, "
-        f"{smap.warning_region().mean():.1%} warning; saved {out}"
+        f"{smap.warning_region().mean():.1%} warning"
     )
+    if crit.mean() > 0.99:
+        others = ", ".join(
+            f"{n} = {v:.3g}"
+            for n, v in zip(r.joint_names, smap.fixed, strict=True)
+            if n not in names
+        )
+        print(
+            f"note: the arm is singular wherever the scanned joints are, with {others}; "
+            "choose the other joints with --at to see the scanned joints' own singularities"
+        )
+    if out is not None:
+        smap.save(out)
+        print(f"wrote {out}")
     if png is not None:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from dharm.viz.maps import plot_slices
-
-        result = plot_slices(smap)
-        fig = (result[0] if isinstance(result, (list, tuple, np.ndarray)) else result).figure
-        fig.savefig(png, dpi=110)
-        plt.close(fig)
+        _plot_map(smap, png)
         print(f"wrote {png}")
+    if out is None and png is None:
+        print("(nothing written: add --out MAP.npz and/or --png MAP.png)")
+
+
+def _plot_map(smap, png) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from dharm.io.atomic import atomic_path
+    from dharm.viz.maps import plot_slices
+
+    result = plot_slices(smap)
+    fig = (result[0] if isinstance(result, (list, tuple, np.ndarray)) else result).figure
+    try:
+        with atomic_path(png) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
 
 
 @app.command(context_settings=NUMBERS)
@@ -111,8 +157,15 @@ def escape(
     pose_values: list[float] = typer.Argument(
         ..., metavar="X Y Z ROLL PITCH YAW", help="Target tool pose."
     ),
-    start: str = typer.Option(..., "--from", help="Current joint values, comma separated."),
+    start: str = typer.Option(
+        ..., "--from", help="Current joint values, comma separated [rad, or deg with --deg; m]."
+    ),
     margin: float = typer.Option(0.005, "--margin", help="Displacement of the tool [m]."),
+    max_step: float = typer.Option(
+        1.0,
+        "--max-step",
+        help="Largest joint move that is still an escape, not a branch change [rad or m].",
+    ),
     measure: str = typer.Option("parallel_index", "--measure", help="parallel_index or sigma_min."),
     deg: bool = DEG,
     tip: str = TIP,
@@ -127,14 +180,9 @@ def escape(
     r = load(robot, tip=tip)
     if len(pose_values) != 6:
         raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(pose_values)}")
-    try:
-        values = [float(v) for v in start.replace(",", " ").split()]
-    except ValueError:
-        raise InputError(f"--from: expected {r.n} comma-separated numbers, got {start!r}") from None
-    q_now = joint_values(r, values, deg)
-    e = find_escape(
-        r, pose(pose_values[:3], rpy=pose_values[3:], degrees=deg), q_now, margin, measure=measure
-    )
+    q_now = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")
+    T = pose(pose_values[:3], rpy=pose_values[3:], degrees=deg)
+    e = find_escape(r, T, q_now, margin, measure=measure, max_step=max_step)
     data = {
         "direction": e.direction.tolist(),
         "margin_m": e.margin,
@@ -146,7 +194,7 @@ def escape(
         "samples": int(e.reached.size),
     }
     if as_json:
-        print(json.dumps(data))
+        print_json(data)
         return
     d = e.direction
     print(
@@ -171,19 +219,17 @@ def singularities(
     r = load(robot, tip=tip)
     fams = catalog(r, seeds=seeds)
     if as_json:
-        print(
-            json.dumps(
-                [
-                    {
-                        "name": f.name,
-                        "q": f.q.tolist(),
-                        "sigma_min": f.sigma_min,
-                        "aligned": f.aligned,
-                        "count": f.count,
-                    }
-                    for f in fams
-                ]
-            )
+        print_json(
+            [
+                {
+                    "name": f.name,
+                    "q": f.q.tolist(),
+                    "sigma_min": f.sigma_min,
+                    "aligned": f.aligned,
+                    "count": f.count,
+                }
+                for f in fams
+            ]
         )
         return
     print(f"{len(fams)} singular families of {r.name} found from {seeds} seeds:")

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.se3 import check_pose
 
@@ -62,6 +63,8 @@ class AnalyticSolutions:
     is one representative of a continuum (the coupled angles were split arbitrarily).
     """
 
+    __repr__ = short_repr
+
     q: np.ndarray
     flags: np.ndarray
     family: str
@@ -83,6 +86,8 @@ class BatchSolutions:
     ``q[offsets[t]:offsets[t + 1]]``; `solutions(t)` returns them. `flags` as in
     `AnalyticSolutions`.
     """
+
+    __repr__ = short_repr
 
     q: np.ndarray
     offsets: np.ndarray

@@ -43,6 +43,32 @@ def distinct_rows(Q, tol=DISTINCT) -> np.ndarray:
     return Q[keep]
 
 
+def fold_turns(robot, Q, q_ref=None, tol=DISTINCT) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Group solutions that differ only by whole turns (2π) of revolute joints.
+
+    Q (k, n) [rad, m]: solutions of one target. Returns ``(distinct, copies)``:
+    `distinct` (m, n) holds one row per group, the copy nearest `q_ref` (default: the
+    zero configuration), groups in order of that distance; ``copies[i]`` (k_i, n) is
+    group i, nearest first, so ``copies[i][0] == distinct[i]``. Two rows are copies when
+    every revolute joint differs by a multiple of 2π and every joint by at most `tol`
+    beyond that.
+    """
+    Q = np.asarray(Q, dtype=np.float64)
+    if Q.ndim != 2 or Q.shape[1] != robot.n:
+        raise InputError(f"Q: expected solutions of shape (k, {robot.n}), got {Q.shape}")
+    ref = np.zeros(robot.n) if q_ref is None else robot.check_q(q_ref, name="q_ref")
+    Q = sort_by_distance(robot, Q, ref)
+    if Q.shape[0] == 0:
+        return Q, []
+    revolute = np.array([t == "revolute" for t in robot.joint_types])
+    d = Q[:, None, :] - Q[None, :, :]
+    d = np.where(revolute, (d + np.pi) % (2 * np.pi) - np.pi, d)
+    same = np.abs(d).max(axis=2) <= tol
+    group = np.argmax(same, axis=1)  # the nearest row each one is a copy of
+    leaders = np.flatnonzero(group == np.arange(len(Q)))
+    return Q[leaders], [Q[group == i] for i in leaders]
+
+
 def ik_all(
     robot,
     T,
@@ -62,7 +88,9 @@ def ik_all(
     redundant arms a sample of the infinitely many solutions). For a 7R S-R-S arm the
     closed form sweeps `free_values` of `parameter`: "q3" (joint 3 [rad]) or "psi" (the
     arm angle [rad]); default 72 values. Rows are sorted by joint distance from `q_ref`
-    (weighted by `joint_weights`).
+    (weighted by `joint_weights`; without `q_ref`, from the zero configuration). Where
+    the limits allow more than a turn, the whole-turn copies of a solution are separate
+    rows; `fold_turns` groups them.
     """
     T = _pose(T)
     if T.shape != (4, 4):
@@ -86,7 +114,8 @@ def ik_all(
             )
     if Q is None:
         Q = _search(robot, T, q_ref, seeds, seed)
-    return sort_by_distance(robot, Q, q_ref, joint_weights)
+    ref = np.zeros(robot.n) if q_ref is None else q_ref
+    return sort_by_distance(robot, Q, ref, joint_weights)
 
 
 def _search(robot, T, q_ref, seeds, seed) -> np.ndarray:

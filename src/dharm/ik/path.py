@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.ik.numerical import _kernels, check_options
 from dharm.se3 import check_finite, check_pose
@@ -23,6 +24,8 @@ class PathIKResult:
     (a branch change or a pass close to a singularity); `first_failure` the first
     index that failed (-1 if none); `reason` in words, empty when all is well.
     """
+
+    __repr__ = short_repr
 
     q: np.ndarray
     success: np.ndarray

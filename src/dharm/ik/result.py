@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
+
 
 @dataclass(frozen=True)
 class IKResult:
@@ -16,6 +18,8 @@ class IKResult:
     `pos_error` [m] and `rot_error` [rad] are the full 6-D residual of `q`.
     `reason` is empty on success, otherwise what went wrong, in words.
     """
+
+    __repr__ = short_repr
 
     q: np.ndarray
     success: bool | np.ndarray

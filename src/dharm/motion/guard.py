@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError, ShapeError
 from dharm.motion.path import check_positive
 from dharm.motion.tracking import DAMPING, TASK_WEIGHTS, check_task_weights, watched_pairs
@@ -79,6 +80,8 @@ class GuardStep:
     consider `Guard.step_back`); damping: the λ used [m]; speed_scale: the uniform factor
     applied to keep the speed limits (1: none).
     """
+
+    __repr__ = short_repr
 
     qd: np.ndarray
     state: str

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError, ShapeError
 from dharm.se3 import check_array, check_pose
 
@@ -38,6 +39,8 @@ class Path:
     twists (N, 6) the desired tool velocity [vx vy vz wx wy wz] in base axes [m/s, rad/s]
     (the linear part is the velocity of the tool origin).
     """
+
+    __repr__ = short_repr
 
     t: np.ndarray
     poses: np.ndarray
@@ -199,6 +202,8 @@ class Circle:
     first point, u2 the direction of travel there), normal (3,) = u1 × u2, angle (0, 2π)
     [rad] swept from the first point to the third.
     """
+
+    __repr__ = short_repr
 
     center: np.ndarray
     radius: float

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.motion.path import Path
 from dharm.motion.screening import ScreenReport, screen, screen_joints
@@ -27,6 +28,8 @@ ON_PATH = 1e-6
 class Candidate:
     """One replanning attempt: its strategy, screen and deviation from the old path [m]."""
 
+    __repr__ = short_repr
+
     strategy: str
     detail: str
     path: Path
@@ -43,6 +46,8 @@ class ReplanResult:
     original path; original: the first screen; candidates: every attempt; message:
     what happened, in words.
     """
+
+    __repr__ = short_repr
 
     strategy: str
     path: Path

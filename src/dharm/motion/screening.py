@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.motion.path import Path
 from dharm.se3 import as_real_array, check_finite
@@ -45,6 +46,8 @@ class ScreenReport:
     speed the plan needs [rad/s, m/s] and speed_ratio (n,) that over the limits;
     verdict "safe" | "unsafe"; reasons: why, in words.
     """
+
+    __repr__ = short_repr
 
     t: np.ndarray
     q: np.ndarray

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError, ShapeError
 from dharm.motion.path import Path, check_positive
 from dharm.se3 import as_real_array, check_finite
@@ -102,6 +103,8 @@ class Trajectory:
     the tolerances; reason says how tracking ended, in words; controller: its name;
     qd_max (n,) and qlim (n, 2): the robot's limits, for the summary figures.
     """
+
+    __repr__ = short_repr
 
     t: np.ndarray
     q: np.ndarray

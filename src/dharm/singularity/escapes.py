@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.singularity.figures import Measures, measures, watched_groups
 
@@ -22,6 +23,8 @@ class Escape:
     samples: directions (K, 3), q (K, n), values (K,), reached (K,) for plotting.
     """
 
+    __repr__ = short_repr
+
     direction: np.ndarray
     q: np.ndarray
     measures: Measures
@@ -34,6 +37,28 @@ class Escape:
     q_samples: np.ndarray
     values: np.ndarray
     reached: np.ndarray
+
+
+def _why_unreached(robot, T, q_now, margin, sol, max_step) -> str:
+    # What to change when no displaced target was reached: the start, the target or the step.
+    from dharm.se3 import pose_error
+
+    pos, rot = pose_error(robot.fk(q_now), T)
+    head = f"escape: none of the {len(sol.q)} targets {margin:g} m around T_target was reached"
+    if pos > max(10 * margin, 0.01) or rot > 0.1:
+        return (
+            f"{head}: T_target is {pos:.3g} m and {rot:.3g} rad from the tool pose at q_now; "
+            "give the pose the arm is at (e.g. from `dharm fk` of q_now) or a q_now near T_target"
+        )
+    if np.asarray(sol.success).any():
+        return (
+            f"{head} without a branch change: each solution moves some joint more than "
+            f"max_step={max_step:g} [rad or m] from q_now; pass a larger max_step"
+        )
+    return (
+        f"{head}: IK from q_now failed in every direction (joint limits or the edge of the "
+        f"workspace); try a smaller margin than {margin:g} m or move q_now off its limits"
+    )
 
 
 def sphere_directions(n_azimuth: int = 24, n_polar: int = 12) -> np.ndarray:
@@ -108,9 +133,7 @@ def escape(
     now = measures(robot, q_now, joints=joints)
     value_now = float(_score(now, measure))
     if not reached.any():
-        raise InputError(
-            f"escape: no displaced target within {margin} m of T_target was reachable from q_now"
-        )
+        raise InputError(_why_unreached(robot, T, q_now, margin, sol, max_step))
     best = int(np.argmax(score))
     m_best = measures(robot, sol.q[best], joints=joints)
     sign = -1.0 if measure == "parallel_index" else 1.0
@@ -166,6 +189,8 @@ class NullspaceEscape:
     p_start, p_end the parallel index before and after; reached_below whether P fell
     below the target; reason says why not.
     """
+
+    __repr__ = short_repr
 
     q_end: np.ndarray
     q_path: np.ndarray

@@ -16,6 +16,7 @@ from types import ModuleType
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.se3 import check_finite
 
@@ -65,6 +66,8 @@ class Measures:
         the world frame [-], in [0, 1]; 1 when two watched axes are parallel, 0 when the
         model watches no axes.
     """
+
+    __repr__ = short_repr
 
     sigma_min: np.ndarray | float
     sigma_max: np.ndarray | float

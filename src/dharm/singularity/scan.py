@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dharm._repr import short_repr
 from dharm._version import __version__
 from dharm.errors import DharmError, InputError
 from dharm.se3 import check_finite
@@ -49,6 +50,8 @@ class SingularityMap:
     order of `joints` (see `dharm.singularity.Measures` for their meaning and units).
     watched: the joint groups P compared. thresholds: what `states` uses.
     """
+
+    __repr__ = short_repr
 
     robot: str
     joint_names: tuple[str, ...]
