@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path as FilePath
 
 import numpy as np
@@ -20,6 +19,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     cannot be created or written, before anything is written.
     """
     from dharm.io.atomic import atomic_path, ensure_folder, write_text
+    from dharm.io.jsontext import dumps
     from dharm.io.trajectory import write_csv, write_ros_json
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
 
@@ -77,18 +77,6 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
             fig.savefig(tmp, dpi=110)
     finally:
         plt.close(fig)
-    report = json.dumps(_json_safe(result.summary()), indent=2, allow_nan=False)
+    report = dumps(result.summary(), indent=2)
     files.insert(0, write_text(out / "report.json", report))
     return files
-
-
-def _json_safe(x):
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    if isinstance(x, float) and not np.isfinite(x):
-        return None if np.isnan(x) else ("inf" if x > 0 else "-inf")
-    if isinstance(x, (np.floating, np.integer, np.bool_)):
-        return _json_safe(x.item())
-    return x

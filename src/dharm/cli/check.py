@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import json
 import sys
 
 import typer
 
-from dharm.cli._common import JSON, app
+from dharm.cli._common import JSON, app, print_json
 
 
 @app.command()
@@ -51,9 +50,7 @@ def check(
             bar.update(job, description=f"writing {out}")
             files = write_outputs(result, out)
     if as_json:
-        from dharm.app.report import _json_safe
-
-        print(json.dumps(_json_safe({**result.summary(), "files": [str(f) for f in files]})))
+        print_json({**result.summary(), "files": [str(f) for f in files]})
     else:
         _print_check(result, files)
     if not result.safe:
