@@ -183,3 +183,12 @@ def to_dh(robot, convention="standard"):
             "(axes nearly parallel within the tolerance?)"
         )
     return out
+
+
+def line_rows(robot) -> np.ndarray:
+    """Return the standard DH rows (n, 4) [rad, m] the module's rules put on `robot`'s axes.
+
+    Rows 2 … n−1 and row 1's a and α depend only on the joint axes, not on the base or
+    tool: two models of one arm have equal entries there (`dharm.bringup.compare`).
+    """
+    return _rows(dh_frames(robot, Convention.STANDARD), Convention.STANDARD)
