@@ -126,16 +126,45 @@ def test_hysteresis_on_sigma(ur5):
         assert step.state == state, (a, s)
 
 
-def test_critical_freezes_the_aligned_wrist(ur5):
+def test_critical_freezes_the_whipping_joint_of_the_aligned_wrist(ur5):
     guard = Guard(ur5)
     v = np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
-    step = guard.step(ur5_at(1.0), v, DT)
+    q = ur5_at(1.0)
+    step = guard.step(q, v, DT)
     assert step.state == "critical"
-    assert step.frozen == ("J4", "J5", "J6")
+    # J4 ∥ J6: J6 is held, J4 and J5 (between) keep working with the arm.
+    assert step.frozen == ("J6",)
     assert step.action == "freeze"
-    np.testing.assert_array_equal(step.qd[3:], 0.0)
-    assert np.abs(step.qd[:3]).max() > 0  # the others still work on the task
-    np.testing.assert_array_equal(step.gain_scale, [1, 1, 1, 0.3, 0.3, 0.3])
+    assert step.qd[5] == 0.0
+    assert np.abs(step.qd[:5]).min() > 0
+    np.testing.assert_array_equal(step.gain_scale, [1, 1, 1, 1, 1, 0.3])
+    # The ill-conditioned direction is gone: the free columns are well conditioned …
+    J = ur5.jacobian(q)
+    s_all = np.linalg.svd(J, compute_uv=False)
+    s_free = np.linalg.svd(J[:, :5], compute_uv=False)
+    assert s_free[-1] > 10 * s_all[-1]
+    # … and the position is held as well as with every joint free.
+    free = Guard(ur5, freeze=[]).step(q, v, DT)
+    err = np.linalg.norm(J[:3] @ step.qd - v[:3])
+    assert err <= np.linalg.norm(J[:3] @ free.qd - v[:3]) + 1e-3 * np.linalg.norm(v[:3])
+
+
+@pytest.mark.parametrize(
+    ("name", "q", "frozen", "kept"),
+    [
+        # humanoid7 stretched elbow (J3 ∥ J5 at J4 = 0): J5 held, the elbow J4 kept.
+        ("humanoid7", [0.1, 0.7, 0.2, 0.02, 0.3, 0.9, 0.1], ("J5",), "J4"),
+        # lwr4 wrist J5 ∥ J7 at J6 = 0: J7 held.
+        ("lwr4", [0.2, 0.6, 0.3, -1.3, 0.2, 0.01, 0.1], ("J7",), "J4"),
+    ],
+)
+def test_default_freeze_keeps_the_elbow(name, q, frozen, kept):
+    robot = dharm.load(name)
+    step = Guard(robot).step(np.array(q), np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1]), DT)
+    assert step.state == "critical"
+    assert step.frozen == frozen
+    assert kept not in step.frozen
+    assert step.qd[robot.joint_index(kept)] != 0.0
 
 
 def test_critical_freezes_the_joints_named(ur5):

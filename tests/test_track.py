@@ -128,7 +128,9 @@ def test_elbow_stretch_stops_at_the_reachable_end():
     assert abs(np.linalg.norm(frames[5, :3, 3] - frames[1, :3, 3]) - reach) < 1e-3
     assert abs(traj.q[-1, 3]) < 0.05
     assert 0.015 < traj.pos_error[-1] < 0.021
-    assert traj.min_sigma < 1e-3
+    # Critical: the self-motion holds the watched elbow pair apart only as far as the
+    # reach allows.
+    assert traj.min_sigma < 0.005
 
 
 def test_elbow_stretch_pinv_goes_wild():
@@ -245,8 +247,11 @@ def test_null_space_parallel_measure_spreads_the_watched_axes():
     q0 = np.array([0.2, 0.6, 0.3, -1.3, 0.2, 0.15, 0.1])  # J5 ∥ J7 within 9°
     T = robot.fk(q0)
     traj = track(robot, line(T, T, 1.0), q0, nullspace="parallel", nullspace_gain=2.0)
-    assert traj.peak_pos_error < 1e-6
-    assert traj.parallel_index[-1] < traj.parallel_index[0]
+    # The self-motion runs at up to half the speed limits: its second-order drift, caught
+    # by the feedback, stays at micrometres.
+    assert traj.peak_pos_error < 1e-5
+    assert traj.parallel_index[0] > 0.98 and traj.parallel_index[-1] < 0.95
+    assert traj.peak_speed_ratio < 0.51  # half the limits, plus the feedback's share
 
 
 def test_trajectory_is_immutable_and_summarises():

@@ -13,8 +13,15 @@ exactly zero is skipped, so the result is finite at an exact singularity whateve
 
 Joints are "blocked" by zeroing their columns before the SVD: a joint stopped at a
 position limit (tracking) or frozen by the guard gets q̇ = 0 and the others solve the
-task alone. On a redundant arm (n > 6) a gradient z of a smooth measure can be added
-through the null-space projector I − J⁺J (`NULL_*`).
+task alone. On a redundant arm (n > 6) the self-motion of `dharm.kernels.nullspace`
+(the one projector, objective and gradient replanning uses too) is added: its gradient
+once per cycle from the cycle's Jacobian, projected onto the null space of the joints
+left free. The P-penalty (seed 000 §3.2) adds λ_P·P(q + q̇·dt)² to the damped
+least-squares cost; linearised (the dt² term dropped) it adds −λ_P·dt·P·∇P to Jᵀ W v,
+a push away from the worst watched alignment that costs task accuracy.
+
+The Jacobian is computed once per cycle; σ_min, condition, manipulability and P come
+from it (`_figures`).
 
 Units: Jacobian linear rows [m/rad], angular rows [rad/rad]; λ and σ in the same mixed
 units; q̇ [rad/s, m/s]; dt [s].
@@ -25,22 +32,30 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from dharm.kernels import nullspace as ns
 from dharm.kernels.chain import _jacobian_into, finite
 from dharm.kernels.ik import _pose_jacobian, pose_residual
-from dharm.kernels.measures import measures as _measures
+from dharm.kernels.measures import _jacobi_one, _pair_index
 
 #: Controllers of `track`.
 PINV, DLS, GUARDED = 0, 1, 2
-#: Null-space measures climbed on redundant arms by the guarded controller.
-NULL_NONE, NULL_MANIPULABILITY, NULL_PARALLEL = 0, 1, 2
 #: Status codes returned by `track`.
 COMPLETED, OVERRUN, NON_FINITE = 0, 1, 2
+#: Status codes returned by `guard_step` (nothing is written unless OK).
+OK, BAD_INPUT, OVERFLOW = 0, 1, 2
+#: Inputs larger than this [rad, m, m/s, rad/s] are refused by the guard: their
+#: products would overflow (the square of 1e154 is past the largest double).
+HUGE = 1e150
 #: Guard states (the same codes as `dharm.singularity.state`).
 NORMAL, WARNING, CRITICAL = 0, 1, 2
 
-# Slots of `track`'s params array.
+# Slots of `track`'s params array: feedback gain [1/s], damping [m], σ where damping
+# starts, self-motion gain [rad²/s], tolerances [m], [rad], SVD cut-off, the self-motion
+# objective's weights α (alignment) and β (manipulability), its activation p_on, its
+# share of the speed limits, the P-penalty λ_P [m²/s²].
 T_GAIN, T_DAMPING, T_SIGMA_DAMPING, T_NULL_GAIN, T_TOL_POS, T_TOL_ROT, T_RCOND = range(7)
-TRACK_PARAMS = 7
+T_NULL_ALPHA, T_NULL_BETA, T_P_ON, T_NULL_SHARE, T_P_PENALTY = range(7, 12)
+TRACK_PARAMS = 12
 # Columns of `track`'s figures array.
 F_POS, F_ROT, F_SIGMA, F_COND, F_P, F_DAMPING, F_SCALE = range(7)
 TRACK_FIGURES = 7
@@ -59,10 +74,6 @@ _SWEEPS = 30
 _COS2 = 1e-26
 # A row whose squared norm is below this fraction of ‖J‖_F² is rounding noise.
 _FLOOR2 = 1e-30
-# Central-difference step for null-space gradients [rad or m].
-_FD_STEP = 1e-6
-# Regularisation of log det(J Jᵀ + ε² I) so that its gradient stays finite at σ = 0.
-_LOGDET_EPS2 = 1e-6
 
 
 @njit(cache=True, inline="always")
@@ -171,14 +182,6 @@ def _apply(G, Q, sig2, b, lam2, cut2, qd):
 
 
 @njit(cache=True)
-def _project_null(G, sig2, cut2, z):
-    # z ← (I − J⁺J) z for n > 6: remove z's components along the row space of J.
-    for i in range(G.shape[0]):
-        if sig2[i] > cut2:
-            z -= (_dot(G[i], z) / sig2[i]) * G[i]
-
-
-@njit(cache=True)
 def _cholesky6(M):
     """Factor the SPD 6×6 M = L Lᵀ in place (L in the lower triangle); return log det L.
 
@@ -217,64 +220,6 @@ def _gram(J, sw, blocked, lam2, M):
 
 
 @njit(cache=True)
-def _log_manipulability(J, H):
-    # ½ log det(J Jᵀ + ε² I): a smooth stand-in for log √det(J Jᵀ), finite at σ = 0.
-    _gram(J, np.ones(6), np.zeros(J.shape[1], dtype=np.bool_), _LOGDET_EPS2, H)
-    return _cholesky6(H)
-
-
-@njit(cache=True, inline="always")
-def _axis_cos(J, types, i, j):
-    # cos of the angle between joint axes i and j: J's angular column for a revolute
-    # joint, its linear column for a prismatic one (see `chain._jacobian_into`).
-    ri = 3 if types[i] == 0 else 0
-    rj = 3 if types[j] == 0 else 0
-    return J[ri, i] * J[rj, j] + J[ri + 1, i] * J[rj + 1, j] + J[ri + 2, i] * J[rj + 2, j]
-
-
-@njit(cache=True)
-def _alignment(J, types, pairs):
-    # Σ log(sin² + ε) of the angles between watched axes: a barrier whose gradient is
-    # dominated by the pair closest to alignment, so climbing it spreads the worst pair.
-    out = 0.0
-    for m in range(pairs.shape[0]):
-        d = _axis_cos(J, types, pairs[m, 0], pairs[m, 1])
-        out += np.log(max(1.0 - d * d, 0.0) + _LOGDET_EPS2)
-    return out
-
-
-@njit(cache=True)
-def _null_gradient(F, types, pairs, q, kind, gain, qd_max, blocked, z, J2, H):
-    """Write gain · ∇h(q) (central differences) into z, zero on blocked joints, scaled so
-    that no joint exceeds half its speed limit (direction kept)."""
-    n = q.shape[0]
-    x = q.copy()
-    h = np.empty(2)
-    worst = 0.0
-    for i in range(n):
-        if blocked[i]:
-            z[i] = 0.0
-            continue
-        for side in range(2):
-            x[i] = q[i] + (_FD_STEP if side == 0 else -_FD_STEP)
-            _jacobian_into(F, types, x, J2, False)
-            h[side] = (
-                _log_manipulability(J2, H)
-                if kind == NULL_MANIPULABILITY
-                else _alignment(J2, types, pairs)
-            )
-        x[i] = q[i]
-        hp, hm = h[0], h[1]
-        g = (hp - hm) / (2.0 * _FD_STEP)
-        if not np.isfinite(g) or abs(hp) > 1e299 or abs(hm) > 1e299:
-            g = 0.0
-        z[i] = gain * g
-        worst = max(worst, abs(z[i]) / qd_max[i])
-    if worst > 0.5:
-        z *= 0.5 / worst
-
-
-@njit(cache=True)
 def _speed_ratio(qd, qd_max):
     worst = 0.0
     for i in range(qd.shape[0]):
@@ -310,9 +255,33 @@ def _cholesky_solve(J, sw, b, lam2, blocked, qd, M):
 
 
 @njit(cache=True)
-def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, z, use_null):
-    # One weighted (damped) solve with blocked columns, plus the projected z when asked.
-    # G empty (0 rows): the Cholesky route (λ² > 0 required); else the SVD route.
+def _apply_push(G, Q, sig2, h, lam2, cut2, qd):
+    """Add (Jwᵀ Jw + λ² I)⁻¹ h, restricted to Jw's row space, to qd (h zero if blocked).
+
+    Rows of G are σ_i v_iᵀ (n ≥ 6) or rows of Q are v_iᵀ (n < 6); σ_i² ≤ cut2 skipped.
+    """
+    n = qd.shape[0]
+    for i in range(G.shape[0]):
+        if sig2[i] <= cut2:
+            continue
+        if n >= 6:
+            f = _dot(G[i], h) / (sig2[i] * (sig2[i] + lam2))
+            for c in range(n):
+                qd[c] += f * G[i, c]
+        else:
+            f = _dot(Q[i], h) / (sig2[i] + lam2)
+            for c in range(n):
+                qd[c] += f * Q[i, c]
+
+
+@njit(cache=True)
+def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null):
+    """One weighted (damped) solve with blocked columns, plus the push h and self-motion.
+
+    G empty (0 rows): the Cholesky route (λ² > 0 required); else the SVD route. h (n,)
+    or empty: the P-penalty's push. null: (gradient (n,) or empty, budget (n,), gain (1,),
+    scratch z (n,), M (6, 6), qd_max (n,)): the self-motion `nullspace.descend` adds.
+    """
     if G.shape[0] == 0:
         _cholesky_solve(J, sw, b, lam2, blocked, qd, Q)
         return
@@ -320,16 +289,36 @@ def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, z, use_null):
     top = _svd(G, Q, sig2)
     cut2 = max(rcond * rcond * top, 1e-300)
     _apply(G, Q, sig2, b, lam2, cut2, qd)
-    if use_null:
-        zz = np.where(blocked, 0.0, z)
-        _project_null(G, sig2, cut2, zz)
-        qd += zz
+    if h.shape[0] > 0:
+        hh = np.where(blocked, 0.0, h)
+        _apply_push(G, Q, sig2, hh, lam2, cut2, qd)
+    grad, budget, gain, z, M, qd_max = null
+    if grad.shape[0] > 0:
+        ns.descend(J, blocked, grad, budget, gain[0], z, M)
+        # The task keeps priority: the self-motion is shortened so that task + self-motion
+        # stays inside the speed limits, never the task slowed down for it.
+        s = _room(qd, z, qd_max)
+        for c in range(qd.shape[0]):
+            qd[c] += s * z[c]
 
 
 @njit(cache=True)
-def _limited_solve(
-    J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, z, use_null, q, qd_max, qlim, dt
-):
+def _room(qd, z, qd_max):
+    # Largest s in [0, 1] with |qd_i + s z_i| ≤ qd_max_i for every joint (0 if qd is over).
+    s = 1.0
+    for i in range(qd.shape[0]):
+        m = qd_max[i]
+        if abs(qd[i]) >= m:
+            return 0.0
+        if z[i] > 0.0:
+            s = min(s, (m - qd[i]) / z[i])
+        elif z[i] < 0.0:
+            s = min(s, (-m - qd[i]) / z[i])
+    return max(s, 0.0)
+
+
+@njit(cache=True)
+def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null, q, qd_max, qlim, dt):
     """Solve, then enforce the limits; return the uniform speed scale applied (≤ 1).
 
     A joint at a position limit that the solution would push further is blocked and the
@@ -339,7 +328,7 @@ def _limited_solve(
     n = q.shape[0]
     scale = 1.0
     for _attempt in range(n + 1):
-        _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, z, use_null)
+        _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null)
         r = _speed_ratio(qd, qd_max)
         scale = 1.0
         if r > 1.0:
@@ -372,7 +361,34 @@ def _limited_solve(
 
 
 @njit(cache=True)
-def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim, null_kind, out):
+def _figures(J, types, pairs, out):
+    """Write [σ_min, σ_max, condition, manipulability, P] of J (6, n) into out (5,)."""
+    n = J.shape[1]
+    p = min(6, n)
+    L = max(6, n)
+    W = np.empty((p, L))
+    if n > 6:
+        W[:, :] = J
+    else:
+        W[:, :] = J.T
+    res = np.zeros((5, 1))
+    res[4, 0] = _pair_index(J, types, pairs)
+    _jacobi_one(W, p, L, res)
+    for r in range(5):
+        out[r] = res[r, 0]
+
+
+@njit(cache=True)
+def _penalty_push(J, types, pairs, weight, h):
+    # h = −λ_P·dt·P·∇P = −weight · c ∇c of the worst watched pair (P = |c|).
+    h[:] = 0.0
+    c, m = ns.worst_pair(J, types, pairs)
+    if m >= 0:
+        ns.cos_gradient(J, types, pairs[m, 0], pairs[m, 1], -weight * c, h)
+
+
+@njit(cache=True)
+def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim, out):
     """Track poses (N, 4, 4) with feed-forward twists (N, 6) from q0; return (M, status).
 
     Each cycle k: e = [p* − p; log(R* Rᵀ)] against pose min(k, N − 1), v = twist + gain·e
@@ -381,39 +397,48 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
     and tol_rot [rad] (COMPLETED) or out's rows run out (OVERRUN); NON_FINITE if q stops
     being finite. Row k of out (N + overrun cycles, 2n + TRACK_FIGURES) receives
     [q | q̇ | figures (F_* columns)], the last written row commanding q̇ = 0. params holds
-    the T_* slots. Only GUARDED enforces the speed and position limits.
+    the T_* slots. Only GUARDED enforces the speed and position limits and adds the
+    self-motion (n > 6, α or β > 0, gain > 0) and the P-penalty (λ_P > 0).
     """
     N = poses.shape[0]
     n = types.shape[0]
     gain, lam, rcond = params[T_GAIN], params[T_DAMPING], params[T_RCOND]
-    null_gain = params[T_NULL_GAIN]
-    use_null = mode == GUARDED and n > 6 and null_kind != NULL_NONE and null_gain > 0.0
+    alpha, beta, p_on = params[T_NULL_ALPHA], params[T_NULL_BETA], params[T_P_ON]
+    guarded = mode == GUARDED
+    use_null = guarded and n > 6 and params[T_NULL_GAIN] > 0.0 and (alpha > 0.0 or beta > 0.0)
+    use_push = guarded and params[T_P_PENALTY] > 0.0 and pairs.shape[0] > 0
     p = min(6, n)
     q = q0.copy()
     A = np.empty((3, 4))
     J = np.empty((6, n))
-    J2 = np.empty((6, n))
-    H = np.empty((6, 6))
     G = np.empty((p, max(6, n)))
     Qm = np.empty((p, p))
     sig2 = np.empty(p)
     e = np.empty(6)
     b = np.empty(6)
+    figs = np.empty(5)
     qd = np.zeros(n)
-    z = np.zeros(n)
     blocked = np.zeros(n, dtype=np.bool_)
+    h = np.zeros(n if use_push else 0)
+    grad = np.zeros(n if use_null else 0)
+    null = (grad, params[T_NULL_SHARE] * qd_max, params[T_NULL_GAIN : T_NULL_GAIN + 1],
+            np.empty(n), np.empty((6, 6)), qd_max)  # fmt: skip
+    M6 = null[4]
     for k in range(out.shape[0]):
         kk = min(k, N - 1)
-        _pose_jacobian(F, types, q, A, J)
-        pe, re = pose_residual(poses[kk], A, e)
-        figs, ok = _measures(F, types, q, pairs)
         row = out[k]
         row[:n] = q
         row[n : 2 * n] = 0.0
         f = row[2 * n :]
+        if not finite(q):
+            f[:] = np.nan
+            return k + 1, NON_FINITE
+        _pose_jacobian(F, types, q, A, J)
+        pe, re = pose_residual(poses[kk], A, e)
+        _figures(J, types, pairs, figs)
         f[F_POS], f[F_ROT], f[F_SIGMA], f[F_COND], f[F_P] = pe, re, figs[0], figs[2], figs[4]
         f[F_DAMPING], f[F_SCALE] = 0.0, 1.0
-        if not (ok and np.isfinite(pe) and np.isfinite(re)):
+        if not (np.isfinite(pe) and np.isfinite(re)):
             return k + 1, NON_FINITE
         if k >= N - 1 and pe <= params[T_TOL_POS] and re <= params[T_TOL_ROT]:
             return k + 1, COMPLETED
@@ -429,30 +454,22 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
             lam2 = damping2(figs[0], params[T_SIGMA_DAMPING], lam)
         f[F_DAMPING] = np.sqrt(lam2)
         blocked[:] = False
-        if mode == GUARDED:
+        if guarded:
             if use_null:
-                _null_gradient(F, types, pairs, q, null_kind, null_gain, qd_max, blocked, z, J2, H)
+                ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
+            if use_push:
+                _penalty_push(J, types, pairs, params[T_P_PENALTY] * dt, h)
             f[F_SCALE] = _limited_solve(
-                J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, z, use_null, q, qd_max, qlim, dt
+                J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, h, null, q, qd_max, qlim, dt
             )
         else:
-            _solve(J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, z, False)
+            none = (grad[:0], qd_max, params[:1], qd, M6, qd_max)
+            _solve(J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, h[:0], none)
         if not finite(qd):
             return k + 1, NON_FINITE
         row[n : 2 * n] = qd
         q += qd * dt
     return out.shape[0], OVERRUN
-
-
-@njit(cache=True)
-def _aligned_pair(J, types, pairs):
-    # (largest |cos| between watched axes, index of that pair or -1).
-    best, which = -1.0, -1
-    for m in range(pairs.shape[0]):
-        d = abs(_axis_cos(J, types, pairs[m, 0], pairs[m, 1]))
-        if d > best:
-            best, which = d, m
-    return min(max(best, 0.0), 1.0), which
 
 
 @njit(cache=True, inline="always")
@@ -492,46 +509,67 @@ def classify(state, P, sigma, cond, params):
     return NORMAL
 
 
+@njit(cache=True, inline="always")
+def _sane(x):
+    # Finite and small enough that products of it cannot overflow.
+    for i in range(x.shape[0]):
+        if not (abs(x[i]) <= HUGE):
+            return False
+    return True
+
+
 @njit(cache=True)
 def guard_step(
     F, types, pairs, q, qd_prev, v, dt, params, sw, qd_max, qlim, freeze, io, qd, frozen, out
 ):
-    """One guard cycle; return False (nothing written) when q, qd_prev or v is not finite.
+    """One guard cycle; return OK, or BAD_INPUT / OVERFLOW with nothing written.
 
-    The measures and the solve use the predicted configuration q + qd_prev·latency.
-    io (int64): [state, cycles spent critical], updated in place. In critical the joints
-    of freeze (n,) bool are frozen or, with params[G_DEFAULT_FREEZE] > 0, those from one
-    to the other of the aligned watched pair (if P ≥ p_warning; none when σ_min alone
-    made it critical). Writes q̇ into qd, the frozen mask into frozen, O_* into out.
+    BAD_INPUT: q, qd_prev or v not finite or beyond ±HUGE; OVERFLOW: the figures or the
+    joint velocities did not come out finite. The measures and the solve use the
+    predicted configuration q + qd_prev·latency, from one Jacobian. io (int64): [state,
+    cycles spent critical], updated in place. In critical the joints of freeze (n,) bool
+    are frozen or, with params[G_DEFAULT_FREEZE] > 0, the later joint of the aligned
+    watched pair (if P ≥ p_warning; none when σ_min alone made it critical): its column
+    duplicates the other's, so holding it removes the ill-conditioned direction while the
+    joints between (the elbow, the wrist's middle joint) keep the position. Writes q̇ into
+    qd, the frozen mask into frozen, O_* into out.
     """
     n = types.shape[0]
-    if not (finite(q) and finite(qd_prev) and finite(v)):
-        return False
+    if not (_sane(q) and _sane(qd_prev) and _sane(v)):
+        return BAD_INPUT
     x = q + qd_prev * params[G_LATENCY]
     J = np.empty((6, n))
     _jacobian_into(F, types, x, J, False)
-    figs, _ok = _measures(F, types, x, pairs)
-    sigma, cond = figs[0], figs[2]
-    P, pair = _aligned_pair(J, types, pairs)
+    figs = np.empty(5)
+    _figures(J, types, pairs, figs)
+    sigma, cond, P = figs[0], figs[2], figs[4]
+    _c, pair = ns.worst_pair(J, types, pairs)
+    if not (np.isfinite(sigma) and np.isfinite(figs[3]) and np.isfinite(P)):
+        return OVERFLOW
     state = classify(io[0], P, sigma, cond, params)
-    io[0] = state
-    io[1] = io[1] + 1 if state == CRITICAL else 0
-    frozen[:] = False
+    mask = np.zeros(n, dtype=np.bool_)
     if state == CRITICAL:
         if params[G_DEFAULT_FREEZE] <= 0.0:
-            frozen[:] = freeze
+            mask[:] = freeze
         elif pair >= 0 and P >= params[G_P_WARNING]:
-            i, j = pairs[pair, 0], pairs[pair, 1]
-            frozen[min(i, j) : max(i, j) + 1] = True
+            mask[max(pairs[pair, 0], pairs[pair, 1])] = True
     lam2 = params[G_LAMBDA_MIN] ** 2
     if state != NORMAL:
         lam2 += damping2(sigma, params[G_SIGMA_DAMPING], params[G_LAMBDA_MAX])
     # An empty G selects the Cholesky route: λ² ≥ damping_min² > 0 keeps it SPD.
     G, M, none = np.empty((0, 0)), np.empty((6, 6)), np.empty(0)
+    res = np.empty(n)
+    null = (none, qd_max, params[:1], res, M, qd_max)
     scale = _limited_solve(
-        J, sw, sw * v, lam2, params[G_RCOND], frozen.copy(), G, M, none, qd, np.zeros(n), False,
+        J, sw, sw * v, lam2, params[G_RCOND], mask.copy(), G, M, none, res, none, null,
         x, qd_max, qlim, dt,
     )  # fmt: skip
+    if not (finite(res) and np.isfinite(scale)):
+        return OVERFLOW
+    qd[:] = res
+    frozen[:] = mask
+    io[1] = io[1] + 1 if state == CRITICAL else 0
+    io[0] = state
     out[O_SIGMA], out[O_COND], out[O_MANIP], out[O_P] = sigma, cond, figs[3], P
     out[O_DAMPING], out[O_SCALE], out[O_PAIR] = np.sqrt(lam2), scale, pair
-    return True
+    return OK

@@ -13,17 +13,31 @@ the singularity figures. Per cycle:
    (`hysteresis=(0.02, 1.2)`: P below 0.93 / 0.97, σ_min above 1.2 × the threshold).
 3. Solve for q̇: normal — task-weighted damped least squares with a small damping
    (`damping_min`); warning — damping scheduled by σ_min, rising smoothly from 0 at
-   `sigma_damping` to `damping` at σ_min = 0; critical — the same with the joints that
-   drive the singularity frozen (q̇ = 0; default the watched pair that is aligned and the
-   joints between them, e.g. J4, J5, J6 on a UR or Puma wrist; `freeze=[…]` names them),
-   the others solving the task alone.
+   `sigma_damping` to `damping` at σ_min = 0; critical — the same with the joint that
+   whips frozen (q̇ = 0), the others solving the task alone. By default that is the
+   later joint of the aligned watched pair (J6 of a UR or Puma wrist at J5 = 0, J7 of an
+   S-R-S wrist at J6 = 0, J5 of a stretched S-R-S elbow): at the alignment its column
+   duplicates its partner's, so holding it removes the ill-conditioned direction, while
+   the joints between — the elbow, the wrist's middle joint — keep holding the position
+   (as in seed 000 §3.3). `freeze=[…]` names the joints instead; `[]` freezes none.
 4. Always keep the limits: joints at a position limit do not move further, and q̇ is
    scaled uniformly (direction kept) so that every |q̇_i| ≤ q̇max_i.
 
-When critical persists for more than `step_back_after` cycles the step recommends
-``action == "step_back"``: `Guard.step_back` returns a joint target that retreats the
-tool along its own −x axis (2 mm) with the elbow bent further (5°). Everything numeric
-happens in one compiled call per cycle (`dharm.kernels.control.guard_step`).
+Recovery. With the default ``recovery="freeze"`` the guard keeps freezing, and when
+critical persists for more than `step_back_after` cycles the step recommends
+``action == "step_back"``. With ``recovery="step_back"`` the guard steps back at once:
+on entering critical it plans `Guard.plan_step_back` — the tool retreats along its own
+−x axis (2 mm) with the elbow bent further (5°), solved by the Levenberg–Marquardt kernel
+with the elbow held — and commands the joints towards that target (at most half their
+speed limits) until they are there; when that solve cannot hold the tool's position
+it falls back to moving the elbow alone.
+
+Bad input — NaN or infinite values, values beyond ±1e150 (whose products overflow, e.g.
+``np.full(6, 1e307)``), a masked array with masked entries, or an input for which the
+solution does not come out finite — raises InputError naming the argument and leaves
+the guard's state (state, critical count, previous command) untouched: the next step
+works as if the bad one had not been made. Everything numeric in a cycle happens in one
+compiled call (`dharm.kernels.control.guard_step`) on one Jacobian.
 """
 
 from __future__ import annotations
@@ -54,14 +68,21 @@ STEP_BACK = (0.002, math.radians(5.0))
 STEP_BACK_AFTER = 50
 #: Default per-joint gain factor for frozen joints in critical.
 GAIN_SCALE = 0.3
-# The step-back solve: iterations and the largest joint change per iteration [rad, m].
+#: Recovery behaviours in critical.
+RECOVERIES = ("freeze", "step_back")
+#: Share of each joint's speed limit a step-back moves at [-], and its feedback gain,
+#: as a fraction of the servo rate (as `tracking.GAIN_PER_CYCLE`).
+STEP_BACK_SPEED = 0.5
+STEP_BACK_GAIN_PER_CYCLE = 0.1
+#: A step-back target counts as reached within this joint distance [rad, m].
+STEP_BACK_REACHED = 1e-4
+#: The step-back solve must put the tool within this of the retreated position [m],
+#: else the single-joint fallback (the elbow alone) is used.
+STEP_BACK_TOL = 1e-6
+# The step-back solve: LM iterations per pass.
 _STEP_BACK_ITERATIONS = 100
-_REACH_ITERATIONS = 20
 # Position weight of the step-back solve [1/m]: 1 mm of position error costs like 1 rad.
 _POSITION_WEIGHT = 1000.0
-# Polish the position exactly only when the weighted solve came this close [m] (an arm
-# that cannot hold the position with the elbow fixed keeps the least-squares answer).
-_POLISH_BELOW = 5e-3
 # Stands for "pick the elbow from the arm's layout" (a joint could be named anything).
 _AUTO = object()
 
@@ -77,8 +98,9 @@ class GuardStep:
     `gain_scale` for frozen joints); frozen: names of the joints held still; action:
     "none" (normal), "damp" (warning, or critical with nothing to freeze), "freeze"
     (critical) or "step_back" (critical for more than `step_back_after` cycles:
-    consider `Guard.step_back`); damping: the λ used [m]; speed_scale: the uniform factor
-    applied to keep the speed limits (1: none).
+    consider `Guard.step_back`; with ``recovery="step_back"``: stepping back now);
+    damping: the λ used [m]; speed_scale: the uniform factor applied to keep the speed
+    limits (1: none); target: the step-back joint target (n,) being moved to, or None.
     """
 
     __repr__ = short_repr
@@ -94,6 +116,24 @@ class GuardStep:
     action: str
     damping: float
     speed_scale: float
+    target: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class StepBack:
+    """A planned step-back: joint target q (n,) [rad, m] and how it was found.
+
+    method: "retreat" (the tool backed off along its −x axis with the elbow bent, solved
+    with the elbow held) or "elbow only" (that solve could not hold the tool's position:
+    the single-joint fallback bends the elbow alone) or "none" (no elbow to bend and no
+    retreat found: q unchanged); pos_error: the retreat solve's distance from the
+    retreated position [m]; reason: why the fallback was taken (empty otherwise).
+    """
+
+    q: np.ndarray
+    method: str
+    pos_error: float
+    reason: str
 
 
 class PrintLogger:
@@ -131,7 +171,8 @@ class Guard:
 
     Options (keyword-only): thresholds (`dharm.singularity.Thresholds`); latency [s]
     (≥ 0, default 0); freeze: joint names to freeze in critical (default the rule above;
-    [] freezes nothing); gain_scale (0.3) for frozen joints; step_back (distance [m],
+    [] freezes nothing); gain_scale (0.3) for frozen joints; recovery "freeze" (default)
+    or "step_back" (step back at once on entering critical); step_back (distance [m],
     elbow angle [rad]) = (0.002, 5°); step_back_after (50 cycles); elbow: the joint the
     step-back bends (default J4 on arms with 7 or more joints, else J3; None: no bend);
     hysteresis (P band, σ factor) = (0.02, 1.2); task_weights (6,) [x y z rx ry rz]
@@ -151,6 +192,7 @@ class Guard:
         gain_scale: float = GAIN_SCALE,
         step_back=STEP_BACK,
         step_back_after: int = STEP_BACK_AFTER,
+        recovery: str = "freeze",
         elbow=_AUTO,
         on_cycle=None,
         hysteresis=HYSTERESIS,
@@ -185,6 +227,8 @@ class Guard:
             )
         if step_back_after < 0:
             raise InputError(f"step_back_after: expected ≥ 0 cycles, got {step_back_after}")
+        if not (isinstance(recovery, str) and recovery in RECOVERIES):
+            raise InputError(f"recovery: expected one of {list(RECOVERIES)}, got {recovery!r}")
         if on_cycle is not None and not callable(on_cycle):
             raise InputError(f"on_cycle: expected a callable or None, got {on_cycle!r}")
         damping = check_positive(damping, name="damping", unit="m")
@@ -203,6 +247,9 @@ class Guard:
         self.step_back_distance = dist  # [m], read when `step_back` is called
         self.step_back_angle = angle  # [rad]
         self.step_back_after = int(step_back_after)  # [cycles], read every cycle
+        self._recovery = recovery
+        self._target = None  # the step-back target being moved to (recovery="step_back")
+        self._stepped = False  # a step-back was made in this critical episode
         self.on_cycle = on_cycle
         self._k = control
         self._pairs = watched_pairs(robot, joints)
@@ -260,6 +307,11 @@ class Guard:
         return self._gain_scale
 
     @property
+    def recovery(self) -> str:
+        """What the guard does in critical: "freeze" or "step_back" (at once)."""
+        return self._recovery
+
+    @property
     def elbow(self) -> int | None:
         """0-based index of the joint `step_back` bends (None: no bend)."""
         return self._elbow
@@ -279,6 +331,8 @@ class Guard:
         """Forget the state, the critical count and the previous command (a fresh start)."""
         self._io[:] = 0
         self._prev[:] = 0.0
+        self._target = None
+        self._stepped = False
 
     # ------------------------------------------------------------------ cycle
     def step(self, q, v_desired, dt: float, *, qd=None) -> GuardStep:
@@ -287,7 +341,8 @@ class Guard:
         q (n,) the joints read now [rad, m]; v_desired (6,) the wanted tool twist
         [vx vy vz wx wy wz] in base axes [m/s, rad/s]; dt the servo period [s]; qd (n,)
         optional measured joint velocities for the latency prediction (default the
-        previous command). Raises ShapeError/InputError for wrong shapes, NaN or dt ≤ 0.
+        previous command). Raises ShapeError/InputError for wrong shapes, NaN, infinite,
+        huge (beyond ±1e150) or masked values, or dt ≤ 0, and then changes nothing.
         """
         n = self.robot.n
         q = _vector(q, n, "q")
@@ -296,7 +351,7 @@ class Guard:
         if not (isinstance(dt, (float, int)) and 0 < dt < math.inf) or isinstance(dt, bool):
             dt = check_positive(dt, name="dt", unit="s")
         k = self._k
-        ok = k.guard_step(
+        status = k.guard_step(
             self.robot.F,
             self.robot._types,
             self._pairs,
@@ -314,10 +369,11 @@ class Guard:
             self._frozen,
             self._out,
         )
-        if not ok:
-            for name, a in (("q", q), ("v_desired", v), ("qd", prev)):
-                check_finite(a, name=name)
+        if status != k.OK:
+            _refuse(status == k.OVERFLOW, (("q", q), ("v_desired", v), ("qd", prev)), qd)
         out = self._out.tolist()
+        state = int(self._io[0])
+        target = self._recovering(q, state, float(dt))
         self._prev[:] = self._qd
         qd_out = self._qd.copy()
         qd_out.flags.writeable = False
@@ -325,8 +381,9 @@ class Guard:
         entry = self._masks.get(key)
         if entry is None:
             entry = self._mask_entry(key)
-        state = int(self._io[0])
-        if state == 2:
+        if target is not None:
+            action = "step_back"
+        elif state == 2:
             if self._io[1] > self.step_back_after:
                 action = "step_back"
             else:
@@ -345,10 +402,38 @@ class Guard:
             action,
             out[4],
             out[5],
+            target,
         )
         if self.on_cycle is not None:
             self.on_cycle(result)
         return result
+
+    def _recovering(self, q, state: int, dt: float):
+        # recovery="step_back": plan on entering critical (once per critical episode) and
+        # overwrite the cycle's command with a move towards the target until it is reached.
+        if self._recovery != "step_back":
+            return None
+        if state != 2 and self._target is None:
+            self._stepped = False
+        if state == 2 and self._target is None and not self._stepped:
+            self._target = self.plan_step_back(q).q
+            self._target.flags.writeable = False
+            self._stepped = True
+        target = self._target
+        if target is None:
+            return None
+        gap = target - q
+        if np.abs(gap).max() <= STEP_BACK_REACHED:
+            self._target = None
+            return None
+        cmd = (STEP_BACK_GAIN_PER_CYCLE / dt) * gap
+        ratio = float(np.max(np.abs(cmd) / self.robot.qd_max))
+        if ratio > STEP_BACK_SPEED:
+            cmd *= STEP_BACK_SPEED / ratio
+        self._qd[:] = cmd
+        self._frozen[:] = False
+        self._out[5] = min(1.0, STEP_BACK_SPEED / ratio) if ratio > 0 else 1.0
+        return target
 
     def _mask_entry(self, key: bytes):
         mask = np.frombuffer(key, dtype=np.bool_)
@@ -360,36 +445,53 @@ class Guard:
 
     # ------------------------------------------------------------------ step back
     def step_back(self, q) -> np.ndarray:
-        """Return a joint target (n,) [rad, m] that backs the tool away from a singularity.
+        """Return the joint target (n,) [rad, m] of `plan_step_back` (see there)."""
+        return self.plan_step_back(q).q
+
+    def plan_step_back(self, q) -> StepBack:
+        """Plan a move that backs the tool away from a singularity; return a `StepBack`.
 
         The tool retreats `step_back` distance (2 mm) along its own −x axis (the x axis of
         T_base_tool(q)) and the elbow joint bends by the step-back angle (5°) towards
         folded, i.e. in the direction that brings the tool closer to the shoulder (J2's
-        origin). The elbow's new value is held exactly and the remaining joints put the
-        tool at the retreated position, keeping its orientation as well as they can: a
-        Levenberg–Marquardt solve with position weighted far above orientation (so a
-        near-singular wrist is not whipped for the last fraction of a degree), then the
-        position polished exactly. An arm that cannot hold the tool's position with the
-        elbow fixed (a spherical wrist whose tool point is the wrist centre, as on the
-        Puma 560 without a tool) gets the least-squares position instead. The target
-        is clipped into the joint limits. The manoeuvre follows the source material's recovery recipe; it is a
-        suggestion to move to, not a guarantee of leaving the singularity.
+        origin). The elbow's new value is held exactly (a joint mask of the one
+        Levenberg–Marquardt kernel, `dharm.kernels.ik`) and the remaining joints put the
+        tool at the retreated position, keeping its orientation as well as they can:
+        position weighted far above orientation (so a near-singular wrist is not whipped
+        for the last fraction of a degree), then the position polished exactly. When that
+        solve cannot bring the tool within 1 µm of the retreated position (an arm that
+        cannot hold the position with the elbow fixed, a pose out of reach) the
+        single-joint fallback bends the elbow alone (method "elbow only"). The target is
+        clipped into the joint limits. The manoeuvre follows the source material's
+        recovery recipe; it is a suggestion to move to, not a guarantee of leaving the
+        singularity.
         """
         robot = self.robot
         q = _vector(q, robot.n, "q")
         check_finite(q, name="q")
+        lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
         T0 = robot.fk(q)
         goal = T0.copy()
         goal[:3, 3] = T0[:3, 3] - self.step_back_distance * T0[:3, 0]
-        x = q.copy()
-        free = np.arange(robot.n)
+        bent = np.clip(q, lo, hi)
+        held = np.zeros(robot.n, dtype=bool)
         if self.elbow is not None and self.step_back_angle > 0:
-            x[self.elbow] += self._fold_sign(q) * self.step_back_angle
-            free = free[free != self.elbow]
-        x = _weighted_lm(robot, goal, x, free)
-        if _residual(robot, goal, x)[0] < _POLISH_BELOW:
-            x = _reach(robot, goal, x, free)
-        return np.clip(x, robot.qlim[:, 0], robot.qlim[:, 1])
+            e = self.elbow
+            bent[e] = np.clip(q[e] + self._fold_sign(q) * self.step_back_angle, lo[e], hi[e])
+            held[e] = True
+        weights = np.array([_POSITION_WEIGHT**2] * 3 + [1.0] * 3)
+        x = _masked_lm(robot, goal, bent, held, weights)
+        x = _masked_lm(robot, goal, x, held, np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]))
+        err = float(np.linalg.norm(robot.fk(x)[:3, 3] - goal[:3, 3]))
+        if err <= STEP_BACK_TOL:
+            return StepBack(np.clip(x, lo, hi), "retreat", err, "")
+        why = (
+            f"the retreat solve ends {err * 1e3:.3g} mm from the retreated position "
+            f"(tolerance {STEP_BACK_TOL * 1e3:g} mm)"
+        )
+        if held.any():
+            return StepBack(bent, "elbow only", err, why + ": the elbow is bent alone")
+        return StepBack(np.clip(q, lo, hi), "none", err, why + " and there is no elbow to bend")
 
     def _fold_sign(self, q) -> float:
         # +1 or −1: the elbow direction that brings the tool closer to the shoulder.
@@ -402,62 +504,57 @@ class Guard:
         return 1.0 if d[0] <= d[1] else -1.0
 
 
-def _residual(robot, goal, x) -> tuple[float, float, np.ndarray]:
-    # (position error [m], rotation error [rad], e (6,)) of the tool at x against goal.
-    from dharm.kernels.ik import pose_residual
+def _masked_lm(robot, goal, x, held, weights) -> np.ndarray:
+    # The one Levenberg–Marquardt kernel, with the held joints pinned (their limits
+    # narrowed to their value: the kernel's active set never moves a joint past a limit).
+    from dharm.kernels import ik
 
-    e = np.zeros(6)
-    pe, re = pose_residual(goal, robot.fk(x), e)
-    return float(pe), float(re), e
-
-
-def _weighted_lm(robot, goal, x, free) -> np.ndarray:
-    # Levenberg–Marquardt on the free joints with position weighted far above orientation
-    # (1 mm counts like 1 rad): the position is met first, and because orientation still
-    # costs, the solve does not whip a near-singular wrist to get there.
-    sw = np.array([_POSITION_WEIGHT] * 3 + [1.0] * 3)
-    x = x.copy()
-    pe, re, e = _residual(robot, goal, x)
-    cost = float(np.sum((sw * e) ** 2))
-    mu = 1e-3
-    for _ in range(_STEP_BACK_ITERATIONS):
-        Jw = sw[:, None] * robot.jacobian(x)[:, free]
-        H = Jw.T @ Jw
-        g = Jw.T @ (sw * e)
-        while True:
-            dq = np.linalg.solve(H + mu * np.eye(len(free)), g)
-            trial = x.copy()
-            trial[free] += dq
-            tpe, tre, te = _residual(robot, goal, trial)
-            tcost = float(np.sum((sw * te) ** 2))
-            if tcost < cost:
-                mu = max(mu * 0.3, 1e-9)
-                break
-            mu *= 10.0
-            if mu > 1e6:
-                return x
-        x, e, converged = trial, te, cost - tcost < 1e-14 * max(cost, 1e-300)
-        cost = tcost
-        if converged or np.abs(dq).max() < 1e-12:
-            break
-    return x
+    qlim = robot.qlim.copy()
+    qlim[held, 0] = qlim[held, 1] = x[held]
+    q, _st = ik.solve(
+        robot.F, robot._types, goal, x, qlim, weights, 1e-12, 1e-12,
+        _STEP_BACK_ITERATIONS, 0, True, np.uint64(0), np.inf,
+    )  # fmt: skip
+    return q if np.isfinite(q).all() else x
 
 
-def _reach(robot, goal, x, free) -> np.ndarray:
-    # Gauss–Newton on the position alone (minimum-norm steps of the free joints): the last
-    # micrometres, after `_weighted_lm` has come close.
-    x = x.copy()
-    for _ in range(_REACH_ITERATIONS):
-        pe, _re, e = _residual(robot, goal, x)
-        if pe < 1e-12:
-            break
-        Jp = robot.jacobian(x)[:3, free]
-        x[free] += np.linalg.lstsq(Jp, e[:3], rcond=1e-10)[0]
-    return x
+def _refuse(overflow: bool, named, qd_given) -> None:
+    # Name the input a guard cycle refused (nothing was changed).
+    for name, a in named:
+        if name == "qd" and qd_given is None:
+            continue
+        check_finite(a, name=name)
+    from dharm.kernels.control import HUGE
+
+    for name, a in named:
+        if name == "qd" and qd_given is None:
+            continue
+        big = np.flatnonzero(np.abs(a) > HUGE)
+        if big.size:
+            i = int(big[0])
+            raise InputError(
+                f"{name}[{i}] is {a[i]:.3g}: expected a magnitude ≤ {HUGE:g} "
+                "(larger values overflow the guard's arithmetic)"
+            )
+    sizes = ", ".join(f"max |{name}| = {np.abs(a).max():.3g}" for name, a in named)
+    raise InputError(
+        f"v_desired: the guard's joint velocities overflow for this input ({sizes}); "
+        "expected a twist a servo loop can command"
+        if overflow
+        else f"guard input refused ({sizes})"
+    )
 
 
 def _vector(x, size: int, name: str) -> np.ndarray:
-    a = x if isinstance(x, np.ndarray) and x.dtype == np.float64 else as_real_array(x, name=name)
+    if isinstance(x, np.ma.MaskedArray):
+        hidden = np.flatnonzero(np.ma.getmaskarray(x))
+        if hidden.size:
+            raise InputError(
+                f"{name}[{int(hidden[0])}] is masked: expected plain numbers "
+                "(fill or drop the masked entries before calling the guard)"
+            )
+        x = np.ma.getdata(x)
+    a = x if type(x) is np.ndarray and x.dtype == np.float64 else as_real_array(x, name=name)
     if a.shape != (size,):
         raise ShapeError(f"{name}: expected shape ({size},), got shape {a.shape}")
     if not (a.flags.c_contiguous and a.flags.writeable):

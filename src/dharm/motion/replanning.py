@@ -185,7 +185,7 @@ def replan(
 
 
 def _nullspace(robot, path, q0, th) -> Candidate:
-    from dharm.kernels.nullspace import GRADIENT_GAIN, nullspace_path
+    from dharm.kernels.nullspace import GRADIENT_GAIN, P_ON, nullspace_path
     from dharm.singularity.figures import watched_pairs
 
     q0 = robot.check_q(q0, name="q0")
@@ -199,6 +199,8 @@ def _nullspace(robot, path, q0, th) -> Candidate:
         robot.qlim,
         step_max,
         pairs,
+        P_ON,
+        1.0,
         0.0,
         GRADIENT_GAIN,
         1e-10,

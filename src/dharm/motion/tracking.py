@@ -48,8 +48,10 @@ __all__ = [
 
 #: Controller names accepted by `track`.
 CONTROLLERS = ("pinv", "dls", "guarded")
-#: Null-space measures of the guarded controller on redundant arms.
-NULLSPACE = {None: 0, "manipulability": 1, "parallel": 2}
+#: Self-motion objectives of the guarded controller on redundant arms: name -> weights
+#: (α on the alignment of the watched pairs, β on the manipulability); see
+#: `dharm.kernels.nullspace`.
+NULLSPACE = {None: (0.0, 0.0), "parallel": (1.0, 0.0), "manipulability": (0.0, 1.0)}
 
 #: Default feedback gain, as a fraction of the servo rate: K = 0.1 / dt (100 s⁻¹ at
 #: 1 kHz). An error decays by 10 % per cycle (time constant 10 cycles): fast enough that
@@ -65,8 +67,9 @@ SIGMA_DAMPING = 0.04
 #: rotation weight of 0.1 counts 1 rad of orientation error like about 0.32 m of position
 #: error, so near a singularity the guarded controller gives up orientation before position.
 TASK_WEIGHTS = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1)
-#: Default null-space gain [rad²/s for a revolute arm].
-NULLSPACE_GAIN = 0.5
+#: Default null-space gain [rad/s per unit of slope]: the self-motion moves at
+#: gain·|∇f| until it reaches its share of the speed limits (`nullspace.SPEED_SHARE`).
+NULLSPACE_GAIN = 10.0
 #: Default overrun, as a fraction of the path's duration.
 OVERRUN_FRACTION = 0.5
 #: Default completion tolerances [m], [rad].
@@ -82,6 +85,8 @@ _OPTIONS = (
     "task_weights",
     "nullspace",
     "nullspace_gain",
+    "nullspace_from",
+    "p_penalty",
     "overrun",
     "tol_pos",
     "tol_rot",
@@ -196,6 +201,10 @@ def check_task_weights(value) -> np.ndarray:
     return w / w.max()
 
 
+def _is_number(x) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, bool)
+
+
 def _options(path: Path, options: dict) -> dict:
     unknown = sorted(set(options) - set(_OPTIONS))
     if unknown:
@@ -211,13 +220,23 @@ def _options(path: Path, options: dict) -> dict:
         options.get("sigma_damping", SIGMA_DAMPING), name="sigma_damping", unit="m/rad"
     )
     o["task_weights"] = check_task_weights(options.get("task_weights", TASK_WEIGHTS))
-    kind = options.get("nullspace", "manipulability")
+    kind = options.get("nullspace", "parallel")
     if not (kind is None or (isinstance(kind, str) and kind in NULLSPACE)):
-        raise InputError(f"nullspace: expected 'manipulability', 'parallel' or None, got {kind!r}")
+        raise InputError(f"nullspace: expected 'parallel', 'manipulability' or None, got {kind!r}")
     o["nullspace"] = NULLSPACE[kind]
     o["nullspace_gain"] = check_positive(
-        options.get("nullspace_gain", NULLSPACE_GAIN), name="nullspace_gain", unit="rad²/s"
+        options.get("nullspace_gain", NULLSPACE_GAIN), name="nullspace_gain", unit="rad/s"
     )
+    from dharm.kernels.nullspace import P_ON
+
+    p_on = options.get("nullspace_from", P_ON)
+    if not (_is_number(p_on) and 0.0 <= p_on < 1.0):
+        raise InputError(f"nullspace_from: expected a parallel index in [0, 1), got {p_on!r}")
+    o["nullspace_from"] = float(p_on)
+    penalty = options.get("p_penalty", 0.0)
+    if not (_is_number(penalty) and 0.0 <= penalty < math.inf):
+        raise InputError(f"p_penalty: expected a weight ≥ 0 [m²/s²], got {penalty!r}")
+    o["p_penalty"] = float(penalty)
     overrun = options.get("overrun")
     if overrun is None:
         o["overrun"] = OVERRUN_FRACTION * path.duration
@@ -248,7 +267,7 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
     non-positive gain, damping or tolerance, and ShapeError/InputError for a q0 of the
     wrong shape, with a NaN, or outside the joint limits (naming the joint).
     """
-    from dharm.kernels import control
+    from dharm.kernels import control, nullspace
 
     if not isinstance(controller, str) or controller not in CONTROLLERS:
         raise InputError(f"controller: expected one of {list(CONTROLLERS)}, got {controller!r}")
@@ -266,6 +285,10 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
     params[control.T_TOL_POS] = o["tol_pos"]
     params[control.T_TOL_ROT] = o["tol_rot"]
     params[control.T_RCOND] = RCOND
+    params[control.T_NULL_ALPHA], params[control.T_NULL_BETA] = o["nullspace"]
+    params[control.T_P_ON] = o["nullspace_from"]
+    params[control.T_NULL_SHARE] = nullspace.SPEED_SHARE
+    params[control.T_P_PENALTY] = o["p_penalty"]
     N = len(path)
     extra = int(math.ceil(o["overrun"] / path.dt - 1e-9))
     n = robot.n
@@ -283,7 +306,6 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
         np.sqrt(weights),
         robot.qd_max,
         robot.qlim,
-        o["nullspace"],
         out,
     )
     t = np.arange(M) * path.dt
