@@ -21,7 +21,7 @@ timing, `dharm.motion.line` at dt = 1 ms; built-in models, their own joint speed
 - ``lwr4_elbow``: a 7-axis elbow stretch. The tool moves 0.097 m radially outward from the
   shoulder (orientation fixed) until the elbow J4 has opened from −1.0 rad to −0.01 rad
   (the wrist-centre distance from the shoulder fixes |J4| on an S-R-S arm).
-- ``humanoid7_insertion``: the built-in task (`load_task(builtin_task_path())`),
+- ``humanoid7_insertion``: the built-in task (`load_task(builtin_task_path("humanoid7_insertion"))`),
   a 0.10 m insertion ending 4 mm short of the stretched elbow.
 
 For each scenario × controller ("pinv", "dls", "guarded"; `dharm.track`): peak
@@ -225,7 +225,7 @@ def elbow_stretch() -> Scenario:
 def task_scenario() -> Scenario:
     from dharm.app.task import builtin_task_path, load_task
 
-    task = load_task(builtin_task_path())
+    task = load_task(builtin_task_path("humanoid7_insertion"))
     return Scenario(
         task.name,
         task.robot,

@@ -60,14 +60,14 @@ def write(tmp_path, data, name="task.yaml"):
 # ----------------------------------------------------------------- the built-in task
 @pytest.fixture(scope="module")
 def builtin():
-    return load_task(builtin_task_path())
+    return load_task(builtin_task_path("humanoid7_insertion"))
 
 
 def test_builtin_task_loads(builtin):
     assert "humanoid7_insertion" in list_tasks()
     assert isinstance(builtin, Task)
     assert builtin.name == "humanoid7_insertion"
-    assert builtin.source == builtin_task_path()
+    assert builtin.source == builtin_task_path("humanoid7_insertion")
     assert builtin.robot.name == "humanoid7" and builtin.robot.n == 7
     np.testing.assert_allclose(builtin.robot.tool[:3, 3], [0, 0, 0.05])
     np.testing.assert_allclose(builtin.q_start, np.array([0, 80, 0, -20, 0, 80, 0]) * DEG)

@@ -57,6 +57,10 @@ def check_many(tasks, client=None, *, progress: bool = False):
     return _check_many(tasks, client, progress=progress)
 
 
+#: The path check, from `dharm.app` (loaded on first use).
+_APP = ("CheckResult", "list_tasks", "load_task", "run_check")
+
+
 def __getattr__(name):
     # Subpackages and the real-time guard load on first use, keeping `import dharm` fast.
     import importlib
@@ -67,6 +71,10 @@ def __getattr__(name):
         from dharm.motion.guard import Guard
 
         return Guard
+    if name in _APP:
+        import dharm.app
+
+        return getattr(dharm.app, name)
     raise AttributeError(f"module 'dharm' has no attribute {name!r}")
 
 
@@ -74,6 +82,7 @@ __all__ = [
     "check_many",
     "app",
     "distributed",
+    "CheckResult",
     "Convention",
     "dh_transform",
     "DharmError",
@@ -83,7 +92,9 @@ __all__ = [
     "InputError",
     "io",
     "list_models",
+    "list_tasks",
     "load",
+    "load_task",
     "measures",
     "Measures",
     "ModelError",
@@ -92,6 +103,7 @@ __all__ = [
     "PoseError",
     "replan",
     "Robot",
+    "run_check",
     "RobotFileError",
     "save",
     "screen",

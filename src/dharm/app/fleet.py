@@ -6,24 +6,10 @@ import pathlib
 from dataclasses import dataclass
 
 from dharm.app.pipeline import CheckResult, run_check
-from dharm.app.task import Task, builtin_task_path, load_task
+from dharm.app.task import Task, resolve_task
 from dharm.errors import InputError
 
 __all__ = ["FleetResult", "check_many", "resolve_task"]
-
-
-def resolve_task(spec) -> Task:
-    """Return the Task for a Task, a task file path, or a built-in task name."""
-    if isinstance(spec, Task):
-        return spec
-    if not isinstance(spec, (str, pathlib.Path)):
-        raise InputError(
-            f"tasks: expected task files, built-in task names or Task objects, got {spec!r}"
-        )
-    p = pathlib.Path(spec)
-    if p.suffix.lower() in (".yaml", ".yml", ".json") or p.exists():
-        return load_task(p)
-    return load_task(builtin_task_path(str(spec)))
 
 
 @dataclass(frozen=True)

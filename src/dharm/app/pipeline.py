@@ -5,13 +5,15 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 
 from dharm._repr import short_repr
-from dharm.app.judge import judge
+from dharm.app.advice import Advice, advise
+from dharm.app.judge import Criterion, Judgement, exposure, judge
 from dharm.app.task import Task
 from dharm.motion.replanning import ReplanResult, replan
 from dharm.motion.screening import UNREACHABLE, ScreenReport, screen
@@ -21,13 +23,15 @@ from dharm.singularity.figures import Thresholds
 
 @dataclass(frozen=True)
 class CheckResult:
-    """Everything a path check found.
+    """Everything a path check found, and the verdict with what it rests on.
 
     screen: the original plan's screen; replan: what replanning did (None when the
-    screen passed or the task's strategy is "none"); trajectory: the tracked joint
-    trajectory of the final plan; safe: whether that trajectory keeps every joint within
-    its speed and position limits, completes the path and tracks it within 1 mm;
-    problems: why not, in words; seconds: wall time per stage.
+    screen passed or the task's strategy is "none"); trajectory: the joint trajectory
+    that would be executed (the tracked final plan, or an adopted null-space plan);
+    judgement: the verdict and its criteria (`dharm.app.judge.Judgement`); baseline: the
+    plain pseudo-inverse ("pinv") tracking of the original plan, for comparison;
+    findings: the model's `Robot.check` findings; advice: concrete changes when the
+    verdict is not safe (`dharm.app.advice.Advice`); seconds: wall time per stage.
     """
 
     __repr__ = short_repr
@@ -36,17 +40,78 @@ class CheckResult:
     screen: ScreenReport
     replan: ReplanResult | None
     trajectory: Trajectory
-    safe: bool
-    problems: tuple[str, ...]
+    judgement: Judgement
+    baseline: Trajectory
+    findings: tuple
+    advice: tuple[Advice, ...]
     seconds: dict
+
+    @property
+    def verdict(self) -> str:
+        """ "safe", "needs_guard" or "unsafe" (see `dharm.app.judge`)."""
+        return self.judgement.verdict
+
+    @property
+    def safe(self) -> bool:
+        """True only for the verdict "safe" (exit code 0 of `dharm check`)."""
+        return self.judgement.verdict == "safe"
+
+    @property
+    def criteria(self) -> tuple[Criterion, ...]:
+        """Every criterion of the verdict: name, value, limit, ok."""
+        return self.judgement.criteria
+
+    @property
+    def problems(self) -> tuple[str, ...]:
+        """The failing criteria, in words."""
+        return tuple(c.text for c in self.judgement.failing)
+
+    @property
+    def critical_seconds(self) -> float:
+        """Time the executed trajectory spends in the critical zone [s]."""
+        return self.judgement.critical_seconds
+
+    def baseline_summary(self) -> dict:
+        """Return the pinv baseline's headline figures (peak speed ratio, errors, exposure)."""
+        b = self.baseline
+        th = Thresholds(**self.task.thresholds)
+        _, warn, crit = exposure(b, th)
+        finite = bool(np.isfinite(b.q).all() and np.isfinite(b.qd).all())
+        return {
+            "controller": b.controller,
+            "peak_speed_ratio": b.peak_speed_ratio if finite else math.inf,
+            "speed_violations": b.speed_violations,
+            "peak_pos_error": b.peak_pos_error if finite else math.inf,
+            "peak_rot_error": b.peak_rot_error if finite else math.inf,
+            "completed": b.completed,
+            "warning_seconds": warn,
+            "critical_seconds": crit,
+            "reason": b.reason,
+        }
 
     def summary(self) -> dict:
         """Return the report as plain Python values (the JSON written by `write_outputs`)."""
+        j = self.judgement
+        t = self.task
         return {
-            "task": self.task.name,
-            "robot": self.task.robot.name,
+            "task": t.name,
+            "robot": t.robot.name,
+            "verdict": j.verdict,
             "safe": self.safe,
+            "criteria": [c.to_dict() for c in j.criteria],
             "problems": list(self.problems),
+            "accepted": {
+                "critical_seconds": t.accept.critical_seconds,
+                "findings": t.accept.findings,
+                "notes": list(j.accepted),
+            },
+            "tolerances": {
+                "max_pos_error": t.tolerances.max_pos_error,
+                "max_rot_error": t.tolerances.max_rot_error,
+                "max_deviation": t.tolerances.max_deviation,
+            },
+            "model_findings": [str(f) for f in self.findings],
+            "advice": [a.to_dict() for a in self.advice],
             "screen": self.screen.summary(),
             "replan": None
             if self.replan is None
@@ -65,15 +130,23 @@ class CheckResult:
                     for c in self.replan.candidates
                 ],
             },
-            "tracking": self.trajectory.summary(),
+            "tracking": {
+                **self.trajectory.summary(),
+                "warning_seconds": j.warning_seconds,
+                "critical_seconds": j.critical_seconds,
+                "guard_acted_in_critical_zone": j.guard_acted,
+            },
+            "baseline": self.baseline_summary(),
             "seconds": self.seconds,
         }
 
 
 def run_check(task: Task, *, progress=None) -> CheckResult:
-    """Screen, replan (when the screen fails) and track `task`; judge the final trajectory.
+    """Screen, replan (when the screen fails) and track `task`; judge the executed trajectory.
 
-    `progress(stage)` is called before each stage ("screen", "replan", "track").
+    Also tracks the original plan with the plain pseudo-inverse (the baseline) and, when
+    the verdict is not safe, works out advice. `progress(stage)` is called before each
+    stage ("screen", "replan", "track", "baseline", "judge").
     """
     note = progress or (lambda stage: None)
     th = Thresholds(**task.thresholds)
@@ -106,8 +179,25 @@ def run_check(task: Task, *, progress=None) -> CheckResult:
     else:
         traj = track(task.robot, path, task.q_start, controller=task.controller)
     seconds["track"] = time.perf_counter() - t0
-    problems = judge(traj)
-    return CheckResult(task, report, plan, traj, not problems, tuple(problems), seconds)
+    note("baseline")
+    t0 = time.perf_counter()
+    baseline = track(task.robot, task.path, task.q_start, controller="pinv")
+    seconds["baseline"] = time.perf_counter() - t0
+    note("judge")
+    t0 = time.perf_counter()
+    findings = tuple(task.robot.check())
+    judgement = judge(
+        task.robot,
+        traj,
+        task.path.poses,
+        thresholds=th,
+        tolerances=task.tolerances,
+        accept=task.accept,
+        findings=findings,
+    )
+    advice = advise(task, judgement, traj, report, plan)
+    seconds["judge"] = time.perf_counter() - t0
+    return CheckResult(task, report, plan, traj, judgement, baseline, findings, advice, seconds)
 
 
 def check_workspace(task: Task, report: ScreenReport) -> None:

@@ -18,6 +18,10 @@ A task file is YAML (or JSON with the same keys). Units are declared, not guesse
     thresholds: {p_warning: 0.95, p_critical: 0.99, sigma_warning: 0.02, sigma_critical: 0.005}
     strategy: auto                  # auto | nullspace | offset | detour | none  (replanning)
     controller: guarded             # pinv | dls | guarded  (tracking)
+    max_pos_error: 0.0001           # optional tolerances of the verdict [length]: tracking
+    max_rot_error: 0.057            #   error (default 0.1 mm), rotation error [angle]
+    max_deviation: 0.001            #   (default 1e-3 rad), executed path from this path (1 mm)
+    accept: {critical_seconds: 0.2, findings: true}   # optional exposures accepted (default none)
 
 Segments (one mapping per row; `type` is required):
 
@@ -36,7 +40,10 @@ Segments (one mapping per row; `type` is required):
 
 Thresholds are in SI whatever the units (P is unitless; σ_min in m/rad and rad/rad), and
 keys left out take the defaults of `dharm.singularity.Thresholds`. A path that leaves the
-workspace is not an error here: screening finds it.
+workspace is not an error here: screening finds it. The tolerances and `accept` feed the
+verdict (`dharm.app.judge`): `accept.critical_seconds` [s] is how long the executed
+trajectory may spend in the critical zone, `accept.findings: true` lets a model with
+`Robot.check` findings pass (the report says so).
 
 Errors raise `TaskFileError` naming the file, the field and the path row, saying what was
 expected and what came.
@@ -45,11 +52,12 @@ expected and what came.
 from __future__ import annotations
 
 import pathlib
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from dharm.app.fields import Where, read_choice, read_number, read_text, read_vector
+from dharm.app.judge import Accept, Tolerances
 from dharm.app.task_path import read_path
 from dharm.errors import DharmError, TaskFileError
 from dharm.io.robotfile import ANGLE_UNITS, LENGTH_UNITS
@@ -71,6 +79,10 @@ _TOP_KEYS = (
     "thresholds",
     "strategy",
     "controller",
+    "max_pos_error",
+    "max_rot_error",
+    "max_deviation",
+    "accept",
 )
 _ROBOT_SUFFIXES = (".yaml", ".yml", ".json", ".urdf")
 _TASKS = pathlib.Path(__file__).parent / "tasks"
@@ -96,6 +108,12 @@ class Task:
     controller: str
     source: pathlib.Path | None = None
     description: str = ""
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    accept: Accept = field(default_factory=Accept)
+
+
+#: The task `dharm check` runs when given none.
+DEFAULT_TASK = "iiwa14_transfer"
 
 
 def list_tasks() -> list[str]:
@@ -103,14 +121,43 @@ def list_tasks() -> list[str]:
     return sorted(p.stem for p in _TASKS.glob("*.yaml"))
 
 
-def builtin_task_path(name: str = "humanoid7_insertion") -> pathlib.Path:
+def task_description(name: str) -> str:
+    """Return the `description:` of the built-in task `name` (without building it)."""
+    from dharm.io.document import read_document
+
+    data = read_document(builtin_task_path(name), TaskFileError)
+    return str(data.get("description", "")) if isinstance(data, dict) else ""
+
+
+def builtin_task_path(name: str = DEFAULT_TASK) -> pathlib.Path:
     """Return the file of the built-in task `name` (see `list_tasks`)."""
-    p = _TASKS / f"{name}.yaml"
-    if not isinstance(name, str) or not p.is_file():
+    p = _TASKS / f"{name}.yaml" if isinstance(name, str) else None
+    if p is None or not p.is_file():
         raise TaskFileError(
-            f"task: expected a built-in task name ({', '.join(list_tasks())}), got {name!r}"
+            f"task: expected a built-in task name ({', '.join(list_tasks())}) or a task file "
+            f"(.yaml/.yml/.json), got {name!r}"
         )
     return p
+
+
+def resolve_task(name_or_path=None) -> Task:
+    """Return the task named by a built-in name or a task file path (None: `DEFAULT_TASK`).
+
+    A Task is returned as is. A name with a task-file suffix, or one naming an existing
+    file, is a file; anything else must be a built-in task name.
+    """
+    if name_or_path is None:
+        return load_task(builtin_task_path())
+    if isinstance(name_or_path, Task):
+        return name_or_path
+    if not isinstance(name_or_path, (str, pathlib.Path)):
+        raise TaskFileError(
+            f"task: expected a task file, a built-in task name or a Task, got {name_or_path!r}"
+        )
+    p = pathlib.Path(str(name_or_path))
+    if p.suffix.lower() in (".yaml", ".yml", ".json") or p.exists():
+        return load_task(p)
+    return load_task(builtin_task_path(str(name_or_path)))
 
 
 def load_task(path) -> Task:
@@ -189,7 +236,41 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
         controller=read_choice(data.get("controller", "guarded"), CONTROLLERS, at, "controller"),
         source=None,
         description=text["description"],
+        tolerances=_tolerances(data, at, length, angle),
+        accept=_accept(data.get("accept"), at),
     )
+
+
+def _tolerances(data, at: Where, length: float, angle: float) -> Tolerances:
+    values = {}
+    for key, unit in (
+        ("max_pos_error", length),
+        ("max_rot_error", angle),
+        ("max_deviation", length),
+    ):
+        if key in data:
+            v = read_number(data[key], at, key)
+            if v <= 0:
+                raise at.error(key, f"expected a positive tolerance, got {data[key]!r}")
+            values[key] = v * unit
+    return Tolerances(**values)
+
+
+def _accept(value, at: Where) -> Accept:
+    if value is None:
+        return Accept()
+    keys = ("critical_seconds", "findings")
+    if not isinstance(value, dict) or set(value) - set(keys):
+        raise at.error("accept", f"expected a mapping with keys from {list(keys)}, got {value!r}")
+    seconds = 0.0
+    if "critical_seconds" in value:
+        seconds = read_number(value["critical_seconds"], at, "accept.critical_seconds")
+        if seconds < 0:
+            raise at.error("accept.critical_seconds", f"expected a time ≥ 0 [s], got {seconds!r}")
+    findings = value.get("findings", False)
+    if not isinstance(findings, bool):
+        raise at.error("accept.findings", f"expected true or false, got {findings!r}")
+    return Accept(critical_seconds=seconds, findings=findings)
 
 
 def _units(units, at: Where) -> tuple[float, float]:

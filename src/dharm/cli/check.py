@@ -1,4 +1,4 @@
-"""`dharm check`: the main job."""
+"""`dharm check` (the main job) and `dharm tasks` (the built-in tasks it can run)."""
 
 from __future__ import annotations
 
@@ -12,23 +12,27 @@ from dharm.cli._common import JSON, app, print_json
 @app.command()
 def check(
     task: str = typer.Argument(
-        None, help="Task file (.yaml); default: the built-in humanoid7 insertion."
+        None,
+        help="Built-in task name (see `dharm tasks`) or a task file (.yaml/.json); "
+        "default: the built-in iiwa14_transfer.",
     ),
     out: str = typer.Option(
         None, "--out", help="Directory for report.json, trajectory CSV/ROS JSON and plots."
     ),
     as_json: bool = JSON,
 ) -> None:
-    """Screen a planned Cartesian path for singularities, replan it, track it, report.
+    """Screen a planned Cartesian path for singularities, replan it, track it, judge it.
 
-    Exit code 0 when the final joint trajectory is safe, 1 when it is not, 2 on bad input.
+    Prints the verdict (safe / needs_guard / unsafe), the criteria that fail, advice and
+    the plain pseudo-inverse baseline beside dharm's figures. Exit code 0 only when the
+    verdict is safe, 1 otherwise, 2 on bad input.
     """
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     from dharm.app import run_check, write_outputs
-    from dharm.app.task import builtin_task_path, load_task
+    from dharm.app.task import resolve_task
 
-    t = load_task(task if task is not None else builtin_task_path())
+    t = resolve_task(task)
     if out is not None:
         from dharm.io.atomic import check_folder
 
@@ -57,6 +61,25 @@ def check(
         raise typer.Exit(1)
 
 
+@app.command()
+def tasks(as_json: bool = JSON) -> None:
+    """List the built-in tasks that `dharm check NAME` runs."""
+    from dharm.app.task import DEFAULT_TASK, list_tasks, task_description
+
+    rows = [(n, task_description(n)) for n in list_tasks()]
+    if as_json:
+        print_json([{"name": n, "description": d, "default": n == DEFAULT_TASK} for n, d in rows])
+        return
+    for n, d in rows:
+        print(f"{n}{' (default)' if n == DEFAULT_TASK else ''}: {d}")
+
+
+def _fmt(x: float, scale: float = 1.0, digits: str = ".3g") -> str:
+    import math
+
+    return format(x * scale, digits) if math.isfinite(x) else str(x)
+
+
 def _print_check(result, files) -> None:
     s = result.screen.summary()
     t = result.task
@@ -80,11 +103,34 @@ def _print_check(result, files) -> None:
     if result.replan is not None:
         print(f"replan: {result.replan.message}")
     tr = result.trajectory
+    j = result.judgement
+    b = result.baseline_summary()
     print(
-        f"tracked ({tr.controller}): peak joint speed {tr.peak_speed_ratio:.2f}× the limit, "
-        f"position error ≤ {tr.peak_pos_error * 1e3:.3g} mm, rotation error ≤ {tr.peak_rot_error:.3g} rad, "
-        f"smallest σ_min {tr.min_sigma:.4g}; {tr.reason}"
+        f"executed ({tr.controller}) beside the plain pseudo-inverse on the original plan (pinv):"
     )
-    print("verdict: SAFE" if result.safe else "verdict: NOT SAFE — " + "; ".join(result.problems))
+    print(
+        f"  peak joint speed   {_fmt(tr.peak_speed_ratio):>9}×  | pinv {_fmt(b['peak_speed_ratio'])}× the limit"
+    )
+    print(
+        f"  position error     {_fmt(tr.peak_pos_error, 1e3):>9} mm | pinv {_fmt(b['peak_pos_error'], 1e3)} mm"
+    )
+    print(
+        f"  critical zone      {j.critical_seconds:>9.3f} s  | pinv {b['critical_seconds']:.3f} s"
+        f"  (warning or worse: {j.warning_seconds:.3f} s | pinv {b['warning_seconds']:.3f} s)"
+    )
+    print(f"  {tr.reason}")
+    if j.accepted:
+        print("accepted by the task: " + "; ".join(j.accepted))
+    verdict = {"safe": "SAFE", "needs_guard": "NEEDS GUARD", "unsafe": "UNSAFE"}[j.verdict]
+    if j.verdict == "safe":
+        print(f"verdict: {verdict} — all {len(j.criteria)} criteria hold")
+    else:
+        print(f"verdict: {verdict} — failing criteria:")
+        for c in j.failing:
+            print(f"  - {c.name}: {c.text}")
+        if j.verdict == "needs_guard":
+            print("  (speeds and errors hold only because the guard acted in the critical zone)")
+    for a in result.advice:
+        print(f"advice: {a.text}")
     for f in files:
         print(f"wrote {f}")
