@@ -47,7 +47,17 @@ def replan(robot, path, q0, **options):
     return _replan(robot, path, q0, **options)
 
 
-_SUBPACKAGES = ("app", "distributed", "ik", "io", "motion", "singularity", "viz")
+_SUBPACKAGES = (
+    "bringup",
+    "calibrate",
+    "app",
+    "distributed",
+    "ik",
+    "io",
+    "motion",
+    "singularity",
+    "viz",
+)
 
 
 def check_many(tasks, client=None, *, progress: bool = False):
@@ -79,6 +89,8 @@ def __getattr__(name):
 
 
 __all__ = [
+    "bringup",
+    "calibrate",
     "check_many",
     "app",
     "distributed",

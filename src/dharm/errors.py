@@ -31,6 +31,10 @@ class TaskFileError(DharmError, ValueError):
     """A task file cannot be read; the message names the file, the field and the path row."""
 
 
+class DataFileError(DharmError, ValueError):
+    """A data file (a CSV of measurements) cannot be read; the message names file, line and column."""
+
+
 class URDFError(ModelError):
     """A URDF file cannot be read or does not describe a serial chain."""
 

@@ -101,10 +101,29 @@ def _wrap(x):
     return (x + np.pi) % (2 * np.pi) - np.pi
 
 
-def _diff(ra, rb):
+def _raw_diff(ra, rb):
     d = ra - rb
     d[:, [0, 3]] = _wrap(d[:, [0, 3]])
     return d
+
+
+def _align(ra, rb):
+    # Where two axes (nearly) intersect, the sign of the normal between them follows a
+    # hair's breadth of offset: frame k's x turned over is the same geometry
+    # (a, α → −a, −α; θ_k, θ_k+1 → +π). Take, row by row, the reading closer to b.
+    ra = ra.copy()
+    for k in range(len(ra) - 1):
+        alt = ra.copy()
+        alt[k, 2:] = -alt[k, 2:]
+        alt[k : k + 2, 0] += np.pi
+        now = np.abs(_raw_diff(ra[k : k + 2], rb[k : k + 2])).sum()
+        if np.abs(_raw_diff(alt[k : k + 2], rb[k : k + 2])).sum() < now:
+            ra = alt
+    return ra
+
+
+def _diff(ra, rb):
+    return _raw_diff(_align(ra, rb), rb)
 
 
 def _worst(ra, rb, mask) -> float:
@@ -127,22 +146,12 @@ def _invariant(n) -> np.ndarray:
 
 def _candidates(r):
     # (kind, row index, detail, robot with that slip undone) on r's own table.
-    from dharm.robot import Robot
+    from dharm.calibrate.params import rebuild
 
     rows, dirs = r.dh.rows, r.directions
 
     def build(new_rows=rows, new_dirs=dirs):
-        return Robot.from_dh(
-            new_rows,
-            convention=r.dh.convention,
-            joint_types=list(r.joint_types),
-            qlim=r.qlim,
-            directions=new_dirs,
-            names=r.joint_names,
-            base=r.base,
-            tool=r.tool,
-            name=r.name,
-        )
+        return rebuild(r, rows=new_rows, directions=new_dirs)
 
     for i in range(r.n):
         if abs(rows[i, 3]) > GEOMETRY_TOL and abs(abs(rows[i, 3]) - np.pi) > GEOMETRY_TOL:

@@ -20,6 +20,30 @@ FIELDS = ("θ", "d", "a", "α")
 _RX_PI = np.diag([1.0, -1.0, -1.0, 1.0])
 
 
+def rebuild(robot, *, rows=None, directions=None, base=None, tool=None):
+    """Return the DH robot `robot` with some of its table, directions, base or tool replaced.
+
+    Names, types, limits, speeds, watched pairs and description are kept.
+    """
+    from dharm.robot import Robot
+
+    return Robot.from_dh(
+        robot.dh.rows if rows is None else rows,
+        convention=robot.dh.convention,
+        joint_types=list(robot.joint_types),
+        qlim=robot.qlim,
+        qd_max=robot.qd_max,
+        directions=robot.directions if directions is None else directions,
+        names=robot.joint_names,
+        base=robot.base if base is None else base,
+        tool=robot.tool if tool is None else tool,
+        name=robot.name,
+        watched=robot.watched,
+        description=robot.description,
+        source=robot.source,
+    )
+
+
 def small_motion(xi) -> np.ndarray:
     """Return the (4, 4) transform of a motion (x, y, z, rx, ry, rz) [m, rad] (rotation vector)."""
     from scipy.spatial.transform import Rotation
@@ -61,24 +85,13 @@ class Model:
         return len(self.names)
 
     def robot_at(self, x):
-        from dharm.robot import Robot
-
         r = self.nominal
         n = r.n
-        return Robot.from_dh(
-            r.dh.rows + x[: 4 * n].reshape(n, 4),
-            convention=r.dh.convention,
-            joint_types=list(r.joint_types),
-            qlim=r.qlim,
-            qd_max=r.qd_max,
-            directions=r.directions,
-            names=r.joint_names,
+        return rebuild(
+            r,
+            rows=r.dh.rows + x[: 4 * n].reshape(n, 4),
             base=small_motion(x[4 * n : 4 * n + 6]) @ r.base,
             tool=r.tool @ small_motion(x[4 * n + 6 :]),
-            name=r.name,
-            watched=r.watched,
-            description=r.description,
-            source=r.source,
         )
 
     def jacobian(self, robot, Q) -> np.ndarray:

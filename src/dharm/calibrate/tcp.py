@@ -41,6 +41,12 @@ class TCPResult:
         """The tip in flange axes (3,) [m]."""
         return self.tool[:3, 3]
 
+    def apply(self, robot):
+        """Return `robot` with this tool (a URDF chain becomes its DH description first)."""
+        from dharm.calibrate.params import rebuild
+
+        return rebuild(robot if robot.dh is not None else robot.to_dh(), tool=self.tool)
+
     def __str__(self) -> str:
         t = self.offset * 1e3
         worst = int(np.argmax(self.residuals))
