@@ -11,7 +11,7 @@ from dharm.singularity.figures import Thresholds
 
 
 def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
-    """Write report.json, trajectory.csv, trajectory_ros.json, measures.png, joint_speeds.png.
+    """Write report.json, report.html, trajectory.csv, trajectory_ros.json and two PNG plots.
 
     Each file is written to a temporary name and renamed into place (`dharm.io.atomic`),
     and report.json comes last: an interruption leaves only whole files, and a
@@ -22,6 +22,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     from dharm.io.jsontext import dumps
     from dharm.io.trajectory import write_csv, write_ros_json
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
+    from dharm.viz.report_html import write_report_html
 
     out = ensure_folder(out_dir)
     robot = result.task.robot
@@ -77,6 +78,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
             fig.savefig(tmp, dpi=110)
     finally:
         plt.close(fig)
+    files.append(write_report_html(result, out / "report.html"))
     report = dumps(result.summary(), indent=2)
     files.insert(0, write_text(out / "report.json", report))
     return files
