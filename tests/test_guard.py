@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import dharm
 from dharm.errors import InputError, ShapeError
@@ -329,3 +331,118 @@ def test_step_result_is_immutable(ur5):
         step.state = "normal"
     with pytest.raises(ValueError):
         step.qd[0] = 1.0
+
+
+# --------------------------------------------------------------------------- bad input
+BAD = st.sampled_from([np.nan, np.inf, -np.inf, 1e307, -1e200, 1e151])
+
+
+def _state(guard):
+    return (guard.state, guard.critical_cycles, guard._prev.copy())
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(which=st.sampled_from(["q", "v_desired", "qd"]), at=st.integers(0, 5), bad=BAD)
+def test_non_finite_or_overflowing_input_is_refused_and_changes_nothing(which, at, bad):
+    ur5 = dharm.load("ur5")
+    guard = Guard(ur5, latency=0.002)
+    q, v = ur5_at(3.0), np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
+    first = guard.step(q, v, DT)
+    before = _state(guard)
+    args = {"q": q.copy(), "v_desired": v.copy(), "qd": np.zeros(6)}
+    args[which][at] = bad
+    with pytest.raises(InputError, match=rf"{which}\[{at}\]"):
+        guard.step(args["q"], args["v_desired"], DT, qd=args["qd"])
+    after = _state(guard)
+    assert before[:2] == after[:2]
+    np.testing.assert_array_equal(before[2], after[2])
+    # The next step works, as if the bad one had not been made.
+    again = guard.step(q, v, DT)
+    assert np.isfinite(again.qd).all()
+    assert (np.abs(again.qd) <= ur5.qd_max * (1 + SPEED_TOL)).all()
+    assert again.state == first.state
+    twin = Guard(ur5, latency=0.002)
+    twin.step(q, v, DT)
+    np.testing.assert_array_equal(again.qd, twin.step(q, v, DT).qd)
+
+
+def test_the_reported_overflow_case(ur5):
+    guard = Guard(ur5)
+    q = np.array([0.3, -1.4, 1.6, -1.8, -1.2, 0.4])
+    with pytest.raises(InputError, match=r"v_desired\[0\].*1e\+307"):
+        guard.step(q, np.full(6, 1e307), DT)
+    step = guard.step(q, np.full(6, 0.01), DT)  # no error about a `qd` never passed
+    assert np.isfinite(step.qd).all() and step.speed_scale <= 1.0
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(at=st.integers(0, 5), scale=st.sampled_from([1e-3, 1.0, 1e3, 1e8, 1e140]))
+def test_large_finite_twists_give_finite_limited_velocities(at, scale):
+    ur5 = dharm.load("ur5")
+    guard = Guard(ur5)
+    v = np.zeros(6)
+    v[at] = scale
+    for q in (ur5_at(0.0), ur5_at(30.0)):
+        step = guard.step(q, v, DT)
+        assert np.isfinite(step.qd).all()
+        assert (np.abs(step.qd) <= ur5.qd_max * (1 + SPEED_TOL)).all()
+
+
+@settings(max_examples=20, deadline=None, derandomize=True)
+@given(which=st.sampled_from(["q", "v_desired"]), at=st.integers(0, 5))
+def test_masked_input_is_refused(which, at):
+    ur5 = dharm.load("ur5")
+    guard = Guard(ur5)
+    q, v = ur5_at(20.0), np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
+    guard.step(q, v, DT)
+    before = _state(guard)
+    args = {"q": np.ma.masked_array(q.copy()), "v_desired": np.ma.masked_array(v.copy())}
+    args[which][at] = np.nan
+    args[which][at] = np.ma.masked
+    with pytest.raises(InputError, match=rf"{which}\[{at}\] is masked"):
+        guard.step(args["q"], args["v_desired"], DT)
+    assert _state(guard)[:2] == before[:2]
+    # A masked array without masked entries is its data.
+    plain = Guard(ur5).step(q, v, DT)
+    masked = Guard(ur5).step(np.ma.masked_array(q), np.ma.masked_array(v), DT)
+    np.testing.assert_array_equal(plain.qd, masked.qd)
+
+
+# --------------------------------------------------------------------------- recovery
+def test_recovery_step_back_at_once(ur5):
+    guard = Guard(ur5, recovery="step_back")
+    q = ur5_at(0.5)
+    v = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0])
+    step = guard.step(q, v, DT)
+    assert step.state == "critical" and step.action == "step_back"
+    assert step.target is not None
+    np.testing.assert_allclose(step.target, guard.step_back(q))
+    assert (np.abs(step.qd) <= 0.5 * ur5.qd_max * (1 + SPEED_TOL)).all()
+    # Following the commands brings the joints to the target, then the guard resumes.
+    for _ in range(2000):
+        if step.target is None:
+            break
+        q = q + step.qd * DT
+        step = guard.step(q, v, DT)
+    assert step.target is None
+    assert np.abs(q - guard.step_back(ur5_at(0.5))).max() < 1e-3
+    assert ur5.within_limits(q)
+
+
+def test_step_back_falls_back_to_the_elbow_alone(ur5):
+    # A retreat of 2 m cannot be reached: the single-joint fallback bends the elbow only.
+    guard = Guard(ur5, step_back=(2.0, math.radians(5)))
+    q = ur5_at(0.5)
+    plan = guard.plan_step_back(q)
+    assert plan.method == "elbow only"
+    assert plan.pos_error > 1e-6 and "elbow" in plan.reason
+    changed = np.flatnonzero(plan.q != q)
+    assert changed.tolist() == [guard.elbow]
+    assert abs(plan.q[guard.elbow] - q[guard.elbow]) == pytest.approx(math.radians(5))
+    ok = Guard(ur5).plan_step_back(q)
+    assert ok.method == "retreat" and ok.pos_error <= 1e-6 and ok.reason == ""
+
+
+def test_bad_recovery_option(ur5):
+    with pytest.raises(InputError, match="recovery"):
+        Guard(ur5, recovery="panic")

@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import dharm
 from dharm.errors import InputError, ShapeError
@@ -301,3 +303,87 @@ def test_bad_start_names_the_problem():
         track(narrow, path, q0)
     with pytest.raises(InputError, match="path"):
         track(robot, path.poses, q0)
+
+
+# --------------------------------------------------------------------------- avoidance
+def alignment_crossing(name, joint, start, sweep=0.3, duration=4.0):
+    """A line from q_a (joint = +sweep) to the pose of q_b (joint = −sweep): the plain
+    pseudo-inverse follows it through joint = 0, where two watched axes line up (J6 = 0:
+    J5 ∥ J7; J2 = 0: J1 ∥ J3) while the 7-axis arm stays full rank."""
+    robot = dharm.load(name)
+    qa = np.array(start, dtype=float)
+    j = robot.joint_index(joint)
+    qa[j] = sweep
+    qb = qa.copy()
+    qb[j] = -sweep
+    return robot, line(robot.fk(qa), robot.fk(qb), duration), qa
+
+
+@pytest.mark.parametrize(
+    ("name", "joint"), [("lwr4", "J6"), ("iiwa14", "J6"), ("humanoid7", "J6"), ("lwr4", "J2")]
+)
+@settings(max_examples=4, deadline=None, derandomize=True)
+@given(
+    d1=st.floats(-0.3, 0.3),
+    d3=st.floats(-0.3, 0.3),
+    j4=st.floats(-1.5, -1.1),
+)
+def test_guarded_self_motion_keeps_watched_pairs_out_of_critical(name, joint, d1, d3, j4):
+    robot, path, q0 = alignment_crossing(name, joint, [0.2 + d1, 0.6, 0.3 + d3, j4, 0.2, 0.9, 0.1])
+    plain = track(robot, path, q0, "pinv")
+    assert plain.peak_parallel_index > 0.999  # the scenario does drive the pair into line
+    traj = track(robot, path, q0)
+    assert_sane(traj, robot)
+    assert traj.completed, traj.reason
+    assert traj.peak_parallel_index <= 0.99
+    assert traj.peak_pos_error <= 1e-4
+    assert traj.peak_speed_ratio <= 1.0 + SPEED_TOL
+    assert traj.limit_violations == 0
+    # Without the self-motion the guarded tracker goes through the alignment as well.
+    assert track(robot, path, q0, nullspace=None).peak_parallel_index > 0.999
+
+
+def test_replanning_and_tracking_share_one_self_motion():
+    # The same objective and projector: on the same path both keep P at its start value.
+    from dharm.motion.replanning import replan
+
+    robot, path, q0 = alignment_crossing("humanoid7", "J6", [0.2, 0.6, 0.3, -1.3, 0.2, 0.9, 0.1])
+    traj = track(robot, path, q0)
+    plan = replan(robot, path, q0, strategy="nullspace").candidates[0]
+    P_plan = plan.report.summary()["peak_parallel_index"]
+    assert traj.peak_parallel_index <= 0.99 and P_plan <= 0.99
+    assert abs(traj.peak_parallel_index - P_plan) < 0.01
+
+
+def test_jitter_is_the_rms_joint_acceleration():
+    robot, path, q0 = wrist_crossing("ur5")
+    runs = {c: track(robot, path, q0, c) for c in ("pinv", "dls", "guarded")}
+    for traj in runs.values():
+        qd = traj.qd[:-1]
+        expected = np.sqrt(np.mean((np.diff(qd, axis=0) / path.dt) ** 2, axis=0))
+        np.testing.assert_allclose(traj.jitter, expected)
+        assert traj.jitter.shape == (robot.n,)
+        assert traj.summary()["peak_jitter"] == traj.peak_jitter == traj.jitter.max()
+    # The wrist flip of the plain pseudo-inverse is thousands of times rougher.
+    assert runs["pinv"].peak_jitter > 100 * runs["guarded"].peak_jitter
+    # A constant-velocity command has no jitter.
+    T = robot.fk(q0)
+    still = track(robot, line(T, T, 0.2), q0, "pinv")
+    np.testing.assert_allclose(still.jitter, 0.0, atol=1e-9)
+
+
+def test_p_penalty_trades_accuracy_for_distance_from_alignment():
+    robot, path, q0 = wrist_crossing("ur5")
+    plain = track(robot, path, q0)
+    held = track(robot, path, q0, p_penalty=1000.0, p_horizon=0.1)
+    assert_sane(held, robot)
+    assert plain.peak_parallel_index > 0.999
+    assert held.peak_parallel_index < 0.99  # kept J5 away from 0 …
+    assert held.min_sigma > 10 * plain.min_sigma
+    assert held.peak_pos_error > plain.peak_pos_error  # … at a cost in accuracy, reported
+    assert held.peak_pos_error < 0.25  # bounded (the path's own length is 0.1 m scale)
+    assert held.peak_speed_ratio <= 1.0 + SPEED_TOL
+    # Off by default, and a weight of 0 is the plain guarded tracker.
+    np.testing.assert_array_equal(track(robot, path, q0, p_penalty=0.0).q, plain.q)
+    with pytest.raises(InputError, match="p_penalty"):
+        track(robot, path, q0, p_penalty=-1.0)

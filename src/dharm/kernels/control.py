@@ -34,6 +34,7 @@ from numba import njit
 
 from dharm.kernels import nullspace as ns
 from dharm.kernels.chain import _jacobian_into, finite
+from dharm.kernels.ik import _cholesky_solve as _cholesky_n
 from dharm.kernels.ik import _pose_jacobian, pose_residual
 from dharm.kernels.measures import _jacobi_one, _pair_index
 
@@ -54,8 +55,8 @@ NORMAL, WARNING, CRITICAL = 0, 1, 2
 # objective's weights α (alignment) and β (manipulability), its activation p_on, its
 # share of the speed limits, the P-penalty λ_P [m²/s²].
 T_GAIN, T_DAMPING, T_SIGMA_DAMPING, T_NULL_GAIN, T_TOL_POS, T_TOL_ROT, T_RCOND = range(7)
-T_NULL_ALPHA, T_NULL_BETA, T_P_ON, T_NULL_SHARE, T_P_PENALTY = range(7, 12)
-TRACK_PARAMS = 12
+T_NULL_ALPHA, T_NULL_BETA, T_P_ON, T_NULL_SHARE, T_P_PENALTY, T_P_HORIZON = range(7, 13)
+TRACK_PARAMS = 13
 # Columns of `track`'s figures array.
 F_POS, F_ROT, F_SIGMA, F_COND, F_P, F_DAMPING, F_SCALE = range(7)
 TRACK_FIGURES = 7
@@ -255,43 +256,59 @@ def _cholesky_solve(J, sw, b, lam2, blocked, qd, M):
 
 
 @njit(cache=True)
-def _apply_push(G, Q, sig2, h, lam2, cut2, qd):
-    """Add (Jwᵀ Jw + λ² I)⁻¹ h, restricted to Jw's row space, to qd (h zero if blocked).
+def _penalised_solve(J, sw, b, lam2, blocked, pen, qd):
+    """Write the P-penalised damped solution into qd (n,): the normal equations
 
-    Rows of G are σ_i v_iᵀ (n ≥ 6) or rows of Q are v_iᵀ (n < 6); σ_i² ≤ cut2 skipped.
+        (Jwᵀ Jw + λ² I + λ_P τ² g gᵀ) q̇ = Jwᵀ b − λ_P τ P g,   Jw = W^½ J (free columns),
+
+    the minimum of ‖W^½(J q̇ − v)‖² + λ²‖q̇‖² + λ_P·(P + τ g·q̇)², g = ∇P, by Cholesky.
+    pen: (g (n,), [λ_P τ², λ_P τ P]). Stands still if the system is not positive definite.
     """
-    n = qd.shape[0]
-    for i in range(G.shape[0]):
-        if sig2[i] <= cut2:
-            continue
-        if n >= 6:
-            f = _dot(G[i], h) / (sig2[i] * (sig2[i] + lam2))
-            for c in range(n):
-                qd[c] += f * G[i, c]
-        else:
-            f = _dot(Q[i], h) / (sig2[i] + lam2)
-            for c in range(n):
-                qd[c] += f * Q[i, c]
+    g, coef = pen
+    n = J.shape[1]
+    H = np.empty((n, n))
+    r = np.empty(n)
+    tr = 0.0
+    for i in range(n):
+        for j in range(i + 1):
+            s = 0.0
+            if not (blocked[i] or blocked[j]):
+                for k in range(6):
+                    s += sw[k] * sw[k] * J[k, i] * J[k, j]
+                s += coef[0] * g[i] * g[j]
+            H[i, j] = s
+            H[j, i] = s
+        tr += H[i, i]
+        s = 0.0
+        if not blocked[i]:
+            for k in range(6):
+                s += sw[k] * J[k, i] * b[k]
+            s -= coef[1] * g[i]
+        r[i] = s
+    for i in range(n):
+        H[i, i] += lam2 + 1e-12 * tr + 1e-300 if not blocked[i] else 1.0
+    if not _cholesky_n(H, r, n, qd):
+        qd[:] = 0.0
 
 
 @njit(cache=True)
-def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null):
-    """One weighted (damped) solve with blocked columns, plus the push h and self-motion.
+def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null):
+    """One weighted (damped) solve with blocked columns, plus the self-motion.
 
-    G empty (0 rows): the Cholesky route (λ² > 0 required); else the SVD route. h (n,)
-    or empty: the P-penalty's push. null: (gradient (n,) or empty, budget (n,), gain (1,),
+    G empty (0 rows): the Cholesky route (λ² > 0 required); pen[0] not empty: the
+    P-penalised normal equations (`_penalised_solve`); else the SVD route. null: (gradient (n,) or empty, budget (n,), gain (1,),
     scratch z (n,), M (6, 6), qd_max (n,)): the self-motion `nullspace.descend` adds.
     """
     if G.shape[0] == 0:
         _cholesky_solve(J, sw, b, lam2, blocked, qd, Q)
         return
+    if pen[0].shape[0] > 0:
+        _penalised_solve(J, sw, b, lam2, blocked, pen, qd)
+        return
     _load(J, sw, blocked, G)
     top = _svd(G, Q, sig2)
     cut2 = max(rcond * rcond * top, 1e-300)
     _apply(G, Q, sig2, b, lam2, cut2, qd)
-    if h.shape[0] > 0:
-        hh = np.where(blocked, 0.0, h)
-        _apply_push(G, Q, sig2, hh, lam2, cut2, qd)
     grad, budget, gain, z, M, qd_max = null
     if grad.shape[0] > 0:
         ns.descend(J, blocked, grad, budget, gain[0], z, M)
@@ -318,7 +335,7 @@ def _room(qd, z, qd_max):
 
 
 @njit(cache=True)
-def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null, q, qd_max, qlim, dt):
+def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null, q, qd_max, qlim, dt):
     """Solve, then enforce the limits; return the uniform speed scale applied (≤ 1).
 
     A joint at a position limit that the solution would push further is blocked and the
@@ -328,7 +345,7 @@ def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null, q, q
     n = q.shape[0]
     scale = 1.0
     for _attempt in range(n + 1):
-        _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, h, null)
+        _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null)
         r = _speed_ratio(qd, qd_max)
         scale = 1.0
         if r > 1.0:
@@ -379,12 +396,14 @@ def _figures(J, types, pairs, out):
 
 
 @njit(cache=True)
-def _penalty_push(J, types, pairs, weight, h):
-    # h = −λ_P·dt·P·∇P = −weight · c ∇c of the worst watched pair (P = |c|).
-    h[:] = 0.0
+def _penalty(J, types, pairs, weight, horizon, g, coef):
+    # g = ∇P of the worst watched pair (P = |c|, ∇P = sign(c) ∇c); coef = [λ_P τ², λ_P τ P].
+    g[:] = 0.0
     c, m = ns.worst_pair(J, types, pairs)
+    coef[0] = weight * horizon * horizon
+    coef[1] = weight * horizon * abs(c)
     if m >= 0:
-        ns.cos_gradient(J, types, pairs[m, 0], pairs[m, 1], -weight * c, h)
+        ns.cos_gradient(J, types, pairs[m, 0], pairs[m, 1], 1.0 if c >= 0.0 else -1.0, g)
 
 
 @njit(cache=True)
@@ -419,7 +438,7 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
     figs = np.empty(5)
     qd = np.zeros(n)
     blocked = np.zeros(n, dtype=np.bool_)
-    h = np.zeros(n if use_push else 0)
+    pen = (np.zeros(n if use_push else 0), np.zeros(2))
     grad = np.zeros(n if use_null else 0)
     null = (grad, params[T_NULL_SHARE] * qd_max, params[T_NULL_GAIN : T_NULL_GAIN + 1],
             np.empty(n), np.empty((6, 6)), qd_max)  # fmt: skip
@@ -458,13 +477,13 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
             if use_null:
                 ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
             if use_push:
-                _penalty_push(J, types, pairs, params[T_P_PENALTY] * dt, h)
+                _penalty(J, types, pairs, params[T_P_PENALTY], params[T_P_HORIZON], *pen)
             f[F_SCALE] = _limited_solve(
-                J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, h, null, q, qd_max, qlim, dt
+                J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, pen, null, q, qd_max, qlim, dt
             )
         else:
             none = (grad[:0], qd_max, params[:1], qd, M6, qd_max)
-            _solve(J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, h[:0], none)
+            _solve(J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, (pen[0][:0], pen[1]), none)
         if not finite(qd):
             return k + 1, NON_FINITE
         row[n : 2 * n] = qd
@@ -561,7 +580,7 @@ def guard_step(
     res = np.empty(n)
     null = (none, qd_max, params[:1], res, M, qd_max)
     scale = _limited_solve(
-        J, sw, sw * v, lam2, params[G_RCOND], mask.copy(), G, M, none, res, none, null,
+        J, sw, sw * v, lam2, params[G_RCOND], mask.copy(), G, M, none, res, (none, none), null,
         x, qd_max, qlim, dt,
     )  # fmt: skip
     if not (finite(res) and np.isfinite(scale)):

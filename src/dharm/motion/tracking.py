@@ -70,6 +70,9 @@ TASK_WEIGHTS = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1)
 #: Default null-space gain [rad/s per unit of slope]: the self-motion moves at
 #: gain·|∇f| until it reaches its share of the speed limits (`nullspace.SPEED_SHARE`).
 NULLSPACE_GAIN = 10.0
+#: Default horizon of the P-penalty, in servo cycles: P is penalised where q̇ would take
+#: it this far ahead.
+P_HORIZON_CYCLES = 1
 #: Default overrun, as a fraction of the path's duration.
 OVERRUN_FRACTION = 0.5
 #: Default completion tolerances [m], [rad].
@@ -87,6 +90,7 @@ _OPTIONS = (
     "nullspace_gain",
     "nullspace_from",
     "p_penalty",
+    "p_horizon",
     "overrun",
     "tol_pos",
     "tol_rot",
@@ -148,6 +152,30 @@ class Trajectory:
         return float(self.rot_error.max())
 
     @property
+    def jitter(self) -> np.ndarray:
+        """RMS joint acceleration per joint (n,) [rad/s², m/s²]: how smoothly q̇ changes.
+
+        From the commanded velocities, (q̇[k+1] − q̇[k]) / dt over the commands (the final
+        stop command, q̇ = 0 at the last sample, left out); zeros when fewer than three
+        samples.
+        """
+        qd = self.qd[:-1]
+        if len(qd) < 2:
+            return np.zeros(self.qd.shape[1])
+        dt = float(self.t[1] - self.t[0])
+        return np.sqrt(np.mean((np.diff(qd, axis=0) / dt) ** 2, axis=0))
+
+    @property
+    def peak_jitter(self) -> float:
+        """Largest per-joint RMS joint acceleration (`jitter`) [rad/s²]."""
+        return float(self.jitter.max())
+
+    @property
+    def peak_parallel_index(self) -> float:
+        """Largest parallel index P met along the trajectory [-]."""
+        return float(self.parallel_index.max())
+
+    @property
     def min_sigma(self) -> float:
         """Smallest σ_min met along the trajectory [mixed m/rad, rad/rad]."""
         return float(self.sigma_min.min())
@@ -177,6 +205,9 @@ class Trajectory:
             "peak_pos_error": self.peak_pos_error,
             "peak_rot_error": self.peak_rot_error,
             "min_sigma": self.min_sigma,
+            "peak_parallel_index": self.peak_parallel_index,
+            "jitter": self.jitter.tolist(),
+            "peak_jitter": self.peak_jitter,
             "speed_violations": self.speed_violations,
             "limit_violations": self.limit_violations,
             "duration": self.duration,
@@ -237,6 +268,9 @@ def _options(path: Path, options: dict) -> dict:
     if not (_is_number(penalty) and 0.0 <= penalty < math.inf):
         raise InputError(f"p_penalty: expected a weight ≥ 0 [m²/s²], got {penalty!r}")
     o["p_penalty"] = float(penalty)
+    o["p_horizon"] = check_positive(
+        options.get("p_horizon", P_HORIZON_CYCLES * dt), name="p_horizon", unit="s"
+    )
     overrun = options.get("overrun")
     if overrun is None:
         o["overrun"] = OVERRUN_FRACTION * path.duration
@@ -289,6 +323,7 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
     params[control.T_P_ON] = o["nullspace_from"]
     params[control.T_NULL_SHARE] = nullspace.SPEED_SHARE
     params[control.T_P_PENALTY] = o["p_penalty"]
+    params[control.T_P_HORIZON] = o["p_horizon"]
     N = len(path)
     extra = int(math.ceil(o["overrun"] / path.dt - 1e-9))
     n = robot.n
