@@ -138,7 +138,12 @@ def test_check_outputs_are_whole_or_absent(tmp_path, monkeypatch):
     out = tmp_path / "full"
     with pytest.raises(dharm.OutputError, match="joint_speeds.png"):
         write_outputs(result, out)
-    assert _names(out) == ["measures.png", "trajectory.csv", "trajectory_ros.json"]
+    assert _names(out) == [
+        "measures.png",
+        "trajectory.csv",
+        "trajectory.mat",
+        "trajectory_ros.json",
+    ]
     for name in ("trajectory.csv", "trajectory_ros.json"):
         assert (out / name).read_bytes() == (tmp_path / "ok" / name).read_bytes()
     assert (out / "measures.png").stat().st_size > 10_000

@@ -20,7 +20,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     """
     from dharm.io.atomic import atomic_path, ensure_folder, write_text
     from dharm.io.jsontext import dumps
-    from dharm.io.trajectory import write_csv, write_ros_json
+    from dharm.io.trajectory import write_csv, write_mat, write_ros_json
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
     from dharm.viz.report_html import write_report_html
 
@@ -31,6 +31,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     files.append(
         write_ros_json(out / "trajectory_ros.json", traj.t, traj.q, traj.qd, robot.joint_names)
     )
+    files.append(write_mat(out / "trajectory.mat", traj.t, traj.q, traj.qd, robot.joint_names))
 
     import matplotlib
 

@@ -37,6 +37,14 @@ def write_csv(path, t, q, qd, joint_names) -> Path:
     return p
 
 
+def write_mat(path, t, q, qd, joint_names) -> Path:
+    """Write a MATLAB .mat file with t (N×1) [s], q, qd (N×n) and joint_names (cell); return the path."""
+    from dharm.io.matlab import write_mat as _write
+
+    t, q, qd = _check(t, q, qd)
+    return _write(path, {"t": t[:, None], "q": q, "qd": qd, "joint_names": list(joint_names)})
+
+
 def joint_trajectory_message(t, q, qd, joint_names, frame_id: str = "base_link") -> dict:
     """Return a dict in the layout of ROS trajectory_msgs/JointTrajectory.
 

@@ -64,6 +64,25 @@ class Path:
         """Time of the last sample [s]."""
         return float(self.t[-1])
 
+    def resample(self, n: int) -> Path:
+        """Return the path at `n` samples evenly spaced over the same duration (n ≥ 2).
+
+        Positions and twists are interpolated linearly between neighbouring samples,
+        orientations by slerp; dt becomes duration / (n − 1). Raises InputError for a bad n.
+        """
+        if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or not 2 <= n <= MAX_SAMPLES:
+            raise InputError(f"n: expected an integer in [2, {MAX_SAMPLES}], got {n!r}")
+        from scipy.spatial.transform import Rotation, Slerp
+
+        t = np.linspace(0.0, self.duration, int(n))
+        poses = np.zeros((len(t), 4, 4))
+        poses[:, :3, :3] = Slerp(self.t, Rotation.from_matrix(self.poses[:, :3, :3]))(t).as_matrix()
+        for k in range(3):
+            poses[:, k, 3] = np.interp(t, self.t, self.poses[:, k, 3])
+        poses[:, 3, 3] = 1.0
+        twists = np.stack([np.interp(t, self.t, self.twists[:, k]) for k in range(6)], axis=1)
+        return Path(t, poses, twists, self.duration / (len(t) - 1))
+
     def __len__(self) -> int:
         return len(self.t)
 

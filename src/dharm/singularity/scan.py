@@ -115,7 +115,9 @@ class SingularityMap:
 
         The file is a numpy ``.npz`` archive: one array per figure, ``axis_0``… for the
         grids, ``fixed``, and ``metadata``, a JSON string with the robot, the joints,
-        their units, the watched groups, the thresholds and the format version.
+        their units, the watched groups, the thresholds and the format version. A path
+        ending in ``.mat`` writes a MATLAB file with the same variables (and the joint
+        names as cell arrays), for MATLAB users; `load` reads both.
         """
         path = Path(path)
         meta = {
@@ -131,6 +133,15 @@ class SingularityMap:
         }
         arrays = {name: getattr(self, name) for name in _FIGURES}
         arrays.update({f"axis_{i}": a for i, a in enumerate(self.axes)})
+        if path.suffix.lower() == ".mat":
+            from dharm.io.matlab import write_mat
+
+            named = {"joint_names": list(self.joint_names), "joints": list(self.joints)}
+            return write_mat(
+                path,
+                {"metadata": json.dumps(meta), "fixed": self.fixed, **arrays, **named},
+                error=InputError,
+            )
         from dharm.io.atomic import atomic_path
 
         with atomic_path(path, error=InputError) as tmp, open(tmp, "wb") as f:
@@ -138,9 +149,41 @@ class SingularityMap:
         return path
 
     @classmethod
+    def _load_mat(cls, path) -> SingularityMap:
+        from dharm.io.matlab import read_mat
+
+        data = read_mat(path)
+        try:
+            meta = json.loads(data["metadata"])
+            if meta.get("format") != _FORMAT:
+                raise KeyError("format")
+            axes = tuple(
+                np.ravel(data[f"axis_{i}"]).astype(float) for i in range(len(meta["joints"]))
+            )
+            shape = tuple(len(a) for a in axes)
+            arrays = {name: np.asarray(data[name], dtype=float).reshape(shape) for name in _FIGURES}
+            return cls(
+                robot=meta["robot"],
+                joint_names=tuple(meta["joint_names"]),
+                joints=tuple(meta["joints"]),
+                units=tuple(meta["units"]),
+                axes=axes,
+                fixed=np.ravel(data["fixed"]).astype(float),
+                watched=tuple(tuple(g) for g in meta["watched"]),
+                thresholds=Thresholds.from_dict(meta["thresholds"]),
+                **arrays,
+            )
+        except (KeyError, TypeError, ValueError, json.JSONDecodeError) as exc:
+            raise InputError(
+                f"{path}: expected a singularity map written by SingularityMap.save ({exc})"
+            ) from None
+
+    @classmethod
     def load(cls, path) -> SingularityMap:
         """Read a map written by `save`. Raises InputError if the file is not one."""
         path = Path(path)
+        if path.suffix.lower() == ".mat":
+            return cls._load_mat(path)
         try:
             data = np.load(path, allow_pickle=False)
             if not isinstance(data, np.lib.npyio.NpzFile):
