@@ -7,6 +7,8 @@ from dharm import se3
 from dharm._version import __version__
 from dharm.dh import Convention, dh_transform
 from dharm.errors import (
+    CalibrationWarning,
+    DataFileError,
     DharmError,
     InputError,
     ModelError,
@@ -89,6 +91,8 @@ def __getattr__(name):
 
 
 __all__ = [
+    "CalibrationWarning",
+    "DataFileError",
     "bringup",
     "calibrate",
     "check_many",
