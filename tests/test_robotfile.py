@@ -849,3 +849,15 @@ def test_an_unknown_key_anywhere_is_named(doc, suffix, key, junk, data):
         assert key in str(outcome)
         if target:
             assert f"row {target[1] + 1}" in str(outcome)
+
+
+def test_save_writes_clean_numbers_that_reload_exactly(tmp_path):
+    text = HANDWRITTEN["six_mm_deg.yaml"]
+    robot = dharm.load(_write(tmp_path, "six_mm_deg.yaml", text))
+    saved = dharm.save(robot, tmp_path / "clean.yaml").read_text()
+    assert "00000000" not in saved and "99999999" not in saved, saved
+    again = dharm.load(tmp_path / "clean.yaml")
+    assert np.array_equal(again.qlim, robot.qlim) and np.array_equal(again.F, robot.F)
+    assert np.array_equal(again.qd_max, robot.qd_max)
+    limits = yaml.safe_load(saved)["joints"][0]["limits"]
+    assert all(isinstance(v, int) for v in limits), limits

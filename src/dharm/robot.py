@@ -195,11 +195,17 @@ class Robot:
         )
 
     @classmethod
-    def from_urdf(cls, path, *, base_link=None, tip_link=None) -> Robot:
-        """Return the serial chain of a URDF file from `base_link` to `tip_link`."""
+    def from_urdf(cls, path, *, base_link=None, tip_link=None, default_limits=None) -> Robot:
+        """Return the serial chain of a URDF file from `base_link` to `tip_link`.
+
+        A revolute or prismatic joint without lower/upper limits is an error unless
+        `default_limits` (lo, hi) [rad or m] is given (see `dharm.io.urdf.load_urdf`).
+        """
         from dharm.io.urdf import load_urdf
 
-        return load_urdf(path, base_link=base_link, tip_link=tip_link)
+        return load_urdf(
+            path, base_link=base_link, tip_link=tip_link, default_limits=default_limits
+        )
 
     # ----------------------------------------------------------------- properties
     @property

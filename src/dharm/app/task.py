@@ -6,6 +6,11 @@ A task file is YAML (or JSON with the same keys). Units are declared, not guesse
     description: "…"                # optional text
     robot: humanoid7                # a built-in name, or a robot file (.yaml/.yml/.json/.urdf)
                                     # whose path is relative to the task file
+    base_link: base_link            # optional, a URDF robot only: the chain's end links
+    tip_link: tool0
+    joint_names: [shoulder_pan_joint, …]   # optional: the names the controller knows the
+                                    # joints by (base to tool), used in reports and in the
+                                    # exported trajectory (ROS JointTrajectory, CSV)
     tool: {xyz: [0, 0, 0.05], rpy: [0, 0, 0]}   # optional extra transform after the robot's tool
     units: {length: m, angle: deg}  # length: m | mm ; angle: rad | deg  (required)
     start: [0, 80, 0, -20, 0, 80, 0]   # start configuration: angle unit (length unit for prismatic)
@@ -56,11 +61,18 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from dharm.app.fields import Where, read_choice, read_number, read_text, read_vector
 from dharm.app.judge import Accept, Tolerances
 from dharm.app.task_path import read_path
 from dharm.errors import DharmError, TaskFileError
-from dharm.io.robotfile import ANGLE_UNITS, LENGTH_UNITS
+from dharm.io.fields import (
+    Where,
+    read_choice,
+    read_number,
+    read_text,
+    read_transform,
+    read_units,
+    shown,
+)
 from dharm.motion.path import PEAK_RATE, SERVO_PERIOD, Path
 from dharm.robot import PRISMATIC, Robot
 
@@ -70,6 +82,9 @@ _TOP_KEYS = (
     "name",
     "description",
     "robot",
+    "base_link",
+    "tip_link",
+    "joint_names",
     "tool",
     "units",
     "start",
@@ -204,7 +219,7 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
     Robot files named in the task are looked up relative to `base_dir` (default: the
     current directory).
     """
-    at = Where(where)
+    at = Where(where, TaskFileError)
     if not isinstance(data, dict):
         raise at.error("document", f"expected a mapping of fields, got {type(data).__name__}")
     unknown = sorted(str(k) for k in set(data) - set(_TOP_KEYS))
@@ -213,11 +228,14 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
     for key in ("robot", "units", "start", "path"):
         if key not in data:
             raise at.error(key, "missing (required)")
-    length, angle = _units(data["units"], at)
+    length, angle = read_units(data["units"], at)
     text = {k: read_text(data.get(k, ""), at, k) for k in ("name", "description")}
-    robot = _robot(data["robot"], at, base_dir)
+    links = {k: read_text(data[k], at, k) for k in ("base_link", "tip_link") if k in data}
+    robot = _robot(data["robot"], at, base_dir, links)
+    if "joint_names" in data:
+        robot = _renamed(robot, data["joint_names"], at)
     if "tool" in data:
-        robot = with_tool(robot, _transform(data["tool"], at, "tool", length, angle))
+        robot = with_tool(robot, read_transform(data["tool"], at, "tool", length, angle))
     q_start = _start(data["start"], robot, at, length, angle, data["units"])
     dt = read_number(data.get("servo_period", SERVO_PERIOD), at, "servo_period")
     if dt <= 0:
@@ -251,7 +269,7 @@ def _tolerances(data, at: Where, length: float, angle: float) -> Tolerances:
         if key in data:
             v = read_number(data[key], at, key)
             if v <= 0:
-                raise at.error(key, f"expected a positive tolerance, got {data[key]!r}")
+                raise at.error(key, f"expected a positive tolerance, got {shown(data[key])}")
             values[key] = v * unit
     return Tolerances(**values)
 
@@ -261,7 +279,9 @@ def _accept(value, at: Where) -> Accept:
         return Accept()
     keys = ("critical_seconds", "findings")
     if not isinstance(value, dict) or set(value) - set(keys):
-        raise at.error("accept", f"expected a mapping with keys from {list(keys)}, got {value!r}")
+        raise at.error(
+            "accept", f"expected a mapping with keys from {list(keys)}, got {shown(value)}"
+        )
     seconds = 0.0
     if "critical_seconds" in value:
         seconds = read_number(value["critical_seconds"], at, "accept.critical_seconds")
@@ -269,46 +289,54 @@ def _accept(value, at: Where) -> Accept:
             raise at.error("accept.critical_seconds", f"expected a time ≥ 0 [s], got {seconds!r}")
     findings = value.get("findings", False)
     if not isinstance(findings, bool):
-        raise at.error("accept.findings", f"expected true or false, got {findings!r}")
+        raise at.error("accept.findings", f"expected true or false, got {shown(findings)}")
     return Accept(critical_seconds=seconds, findings=findings)
 
 
-def _units(units, at: Where) -> tuple[float, float]:
-    if not isinstance(units, dict) or set(units) != {"length", "angle"}:
-        raise at.error("units", f"expected {{length: m|mm, angle: rad|deg}}, got {units!r}")
-    length = read_choice(units["length"], tuple(LENGTH_UNITS), at, "units.length")
-    angle = read_choice(units["angle"], tuple(ANGLE_UNITS), at, "units.angle")
-    return LENGTH_UNITS[length], ANGLE_UNITS[angle]
-
-
-def _robot(value, at: Where, base_dir) -> Robot:
+def _robot(value, at: Where, base_dir, links: dict) -> Robot:
     from dharm.io.files import load
 
     if not isinstance(value, str) or not value:
-        raise at.error("robot", f"expected a built-in robot name or a robot file, got {value!r}")
+        raise at.error(
+            "robot", f"expected a built-in robot name or a robot file, got {shown(value)}"
+        )
     target = value
-    if pathlib.Path(value).suffix.lower() in _ROBOT_SUFFIXES:
+    suffix = pathlib.Path(value).suffix.lower()
+    if links and suffix != ".urdf":
+        raise at.error(
+            ", ".join(links), f"names links of a URDF file, but the robot is {shown(value)}"
+        )
+    if suffix in _ROBOT_SUFFIXES:
         p = pathlib.Path(value)
         target = p if p.is_absolute() else pathlib.Path(base_dir or ".") / p
     try:
-        return load(target)
+        return load(target, base=links.get("base_link"), tip=links.get("tip_link"))
     except DharmError as exc:
         raise at.error("robot", str(exc)) from None
 
 
-def _transform(value, at: Where, field: str, length: float, angle: float) -> np.ndarray:
-    from dharm.se3 import pose
-
-    if not isinstance(value, dict) or not value or set(value) - {"xyz", "rpy"}:
-        raise at.error(field, f"expected a mapping with keys xyz and/or rpy, got {value!r}")
-    xyz = read_vector(value.get("xyz", [0, 0, 0]), 3, at, f"{field}.xyz") * length
-    rpy = read_vector(value.get("rpy", [0, 0, 0]), 3, at, f"{field}.rpy") * angle
-    return pose(xyz, rpy=rpy)
+def _renamed(robot: Robot, names, at: Where) -> Robot:
+    # The names the controller knows the joints by (e.g. shoulder_pan_joint): they go
+    # into the ROS JointTrajectory and the CSV header.
+    if (
+        not isinstance(names, list)
+        or len(names) != robot.n
+        or not all(isinstance(j, str) and j for j in names)
+        or len(set(names)) != robot.n
+    ):
+        raise at.error(
+            "joint_names",
+            f"expected {robot.n} distinct joint names for {robot.name} (base to tool), "
+            f"got {shown(names)}",
+        )
+    rename = dict(zip(robot.joint_names, names, strict=True))
+    watched = tuple(tuple(rename[j] for j in g) for g in robot.watched)
+    return robot.replace(joint_names=tuple(names), watched=watched)
 
 
 def _start(value, robot: Robot, at: Where, length: float, angle: float, units) -> np.ndarray:
     if not isinstance(value, (list, tuple)) or len(value) != robot.n:
-        got = f"{len(value)} values" if isinstance(value, (list, tuple)) else repr(value)
+        got = f"{len(value)} values" if isinstance(value, (list, tuple)) else shown(value)
         raise at.error(
             "start",
             f"expected {robot.n} joint values for {robot.name} ({', '.join(robot.joint_names)}), "
@@ -318,12 +346,13 @@ def _start(value, robot: Robot, at: Where, length: float, angle: float, units) -
     for i, (v, kind) in enumerate(zip(value, robot.joint_types, strict=True)):
         name = robot.joint_names[i]
         unit, label = (length, units["length"]) if kind == PRISMATIC else (angle, units["angle"])
-        q[i] = read_number(v, at, f"start[{i}] ({name})") * unit
+        x = read_number(v, at, f"start[{i}] ({name})")
+        q[i] = x * unit
         lo, hi = robot.qlim[i]
         if not lo - 1e-9 <= q[i] <= hi + 1e-9:
             raise at.error(
                 f"start[{i}] ({name})",
-                f"{v} {label} is outside the limits [{lo / unit:.6g}, {hi / unit:.6g}] {label} "
+                f"{x:g} {label} is outside the limits [{lo / unit:.6g}, {hi / unit:.6g}] {label} "
                 f"of joint {name}",
             )
     return q
@@ -336,12 +365,15 @@ def _thresholds(value, at: Where) -> dict:
         return Thresholds().to_dict()
     fields = list(Thresholds.__dataclass_fields__)
     if not isinstance(value, dict):
-        raise at.error("thresholds", f"expected a mapping with keys from {fields}, got {value!r}")
+        raise at.error(
+            "thresholds", f"expected a mapping with keys from {fields}, got {shown(value)}"
+        )
     unknown = sorted(str(k) for k in set(value) - set(fields))
     if unknown:
         raise at.error(f"thresholds.{unknown[0]}", f"unknown field; expected some of {fields}")
     values = {
-        k: (None if v is None else read_number(v, at, f"thresholds.{k}")) for k, v in value.items()
+        k: (None if v is None else read_number(v, at, f"thresholds.{k}", bound=None))
+        for k, v in value.items()
     }
     try:
         return Thresholds(**values).to_dict()

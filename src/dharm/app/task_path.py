@@ -7,8 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dharm.app.fields import Where, read_choice, read_number, read_text, read_vector
 from dharm.errors import DharmError
+from dharm.io.fields import Where, read_choice, read_number, read_text, read_vector, shown
 from dharm.motion.path import (
     PEAK_RATE,
     Path,
@@ -28,7 +28,7 @@ _STILL = 1e-12
 def read_path(rows, T_start, at: Where, length, angle, dt, timing, units) -> Path:
     """Return the timed path of segment rows starting at T_start (4, 4); SI factors given."""
     if not isinstance(rows, list) or not rows:
-        raise at.error("path", f"expected a non-empty list of segments, got {rows!r}")
+        raise at.error("path", f"expected a non-empty list of segments, got {shown(rows)}")
     pieces, T = [], T_start
     for i, row in enumerate(rows):
         piece = _segment(row, i, T, at, length, angle, dt, timing, units)
@@ -43,7 +43,7 @@ def _segment(row, i, T_from, at: Where, length, angle, dt, default_timing, units
         label += f" ({row['name']})"
     if not isinstance(row, dict):
         raise at.error(
-            label, f"expected a mapping such as {{type: line, to: …, speed: …}}, got {row!r}"
+            label, f"expected a mapping such as {{type: line, to: …, speed: …}}, got {shown(row)}"
         )
     unknown = sorted(str(k) for k in set(row) - set(_SEGMENT_KEYS))
     if unknown:
@@ -93,7 +93,7 @@ def _target(spec, T_from, relative, at: Where, field, length, angle) -> np.ndarr
     from dharm.se3 import pose
 
     if not isinstance(spec, dict) or not spec or set(spec) - {"xyz", "rpy"}:
-        raise at.error(field, f"expected a mapping with keys xyz and/or rpy, got {spec!r}")
+        raise at.error(field, f"expected a mapping with keys xyz and/or rpy, got {shown(spec)}")
     T = np.array(T_from)
     if "xyz" in spec:
         xyz = read_vector(spec["xyz"], 3, at, f"{field}.xyz") * length

@@ -36,29 +36,182 @@ def unique_key_loader():
     return UniqueKeyLoader
 
 
+#: Largest robot or task file read [bytes].
+MAX_BYTES = 4 << 20
+#: Deepest nesting of lists and mappings (a task file needs 5).
+MAX_DEPTH = 32
+#: Most values a document may hold once YAML aliases are expanded.
+MAX_VALUES = 100_000
+_PLAIN = (dict, list, str, int, float, bool, type(None))
+
+
+class _Refused(Exception):
+    """A document that is syntactically fine but beyond what dharm reads."""
+
+
 def read_document(path, error):
     """Return the parsed content of a .json file or a YAML file at `path`.
 
     `error` is the DharmError subclass to raise; its message names the file and, for a
-    syntax error, the line.
+    syntax error, the line. The document is bounded before it is built: at most
+    MAX_BYTES, MAX_DEPTH levels of nesting, MAX_VALUES values with YAML aliases
+    expanded (an alias bomb fails in milliseconds), plain values only (mappings, lists,
+    text, numbers, booleans, null: no ``!!set``, dates or binary), no key twice, and
+    numbers of at most 4300 digits.
     """
     p = Path(path)
     try:
+        size = p.stat().st_size
+        if size > MAX_BYTES:
+            raise error(
+                f"{p}: the file has {size:,} bytes; a robot or task file has at most {MAX_BYTES:,}"
+            )
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise error(f"{p}: cannot read the file ({exc.strerror or exc})") from None
     except UnicodeDecodeError as exc:
         raise error(f"{p}: not UTF-8 text (byte {exc.start}); expected YAML or JSON") from None
-    if p.suffix.lower() == ".json":
-        try:
-            return json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise error(f"{p}: line {exc.lineno}: not valid JSON ({exc.msg})") from None
-    import yaml
+    try:
+        data = _json(text) if p.suffix.lower() == ".json" else _yaml(text)
+        _check_plain(data)
+    except _Refused as exc:
+        raise error(f"{p}: {exc}") from None
+    except RecursionError:
+        raise error(f"{p}: nested too deeply; expected at most {MAX_DEPTH} levels") from None
+    return data
+
+
+def _json(text: str):
+    def pairs(items):
+        seen = set()
+        for key, _ in items:
+            if key in seen:
+                raise _Refused(f"the key {key!r} appears twice in one mapping")
+            seen.add(key)
+        return dict(items)
 
     try:
-        return yaml.load(text, Loader=unique_key_loader())
+        return json.loads(text, object_pairs_hook=pairs)
+    except json.JSONDecodeError as exc:
+        raise _Refused(f"line {exc.lineno}: not valid JSON ({exc.msg})") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise _Refused(f"not a number dharm reads ({_cut(exc)})") from None
+
+
+def _flow_depth(text: str) -> int:
+    """Return the deepest nesting of [ and { in `text`, outside quotes and comments."""
+    # PyYAML's parser slows down quadratically with flow depth (50,000 brackets: 2 s);
+    # this scan is linear and lets a hostile file fail before parsing.
+    depth = deepest = 0
+    quote = None
+    for line in text.splitlines():
+        for i, ch in enumerate(line):
+            if quote:
+                if ch == quote:
+                    quote = None
+            elif ch in "\"'":
+                quote = ch
+            elif ch == "#" and (i == 0 or line[i - 1] in " \t"):
+                break
+            elif ch in "[{":
+                depth += 1
+                deepest = max(deepest, depth)
+            elif ch in "]}":
+                depth = max(depth - 1, 0)
+        if deepest > MAX_DEPTH:
+            break
+    return deepest
+
+
+def _yaml(text: str):
+    import yaml
+
+    if _flow_depth(text) > MAX_DEPTH:
+        raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+    loader = unique_key_loader()(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            return None
+        _check_size(node)
+        return loader.construct_document(node)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else "document"
-        raise error(f"{p}: {line}: not valid YAML ({getattr(exc, 'problem', exc)})") from None
+        raise _Refused(f"{line}: not valid YAML ({_cut(getattr(exc, 'problem', exc))})") from None
+    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+        raise _Refused(f"not a value dharm reads ({_cut(exc)})") from None
+    finally:
+        loader.dispose()
+
+
+def _check_size(root) -> None:
+    # Count values with aliases expanded, without expanding them: an alias is a shared
+    # node, so each node's expanded size is computed once.
+    import yaml
+
+    size: dict[int, int] = {}
+    depth: dict[int, int] = {}
+    stack = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if key in size and not done:
+            continue
+        if isinstance(node, yaml.ScalarNode):
+            size[key], depth[key] = 1, 0
+            continue
+        children = (
+            [c for pair in node.value for c in pair]
+            if isinstance(node, yaml.MappingNode)
+            else list(node.value)
+        )
+        if not done:
+            if len(stack) > 4 * MAX_VALUES:
+                raise _Refused(f"more than {MAX_VALUES:,} values")
+            size[key] = -1  # in progress: a node that contains itself is a cycle
+            stack.append((node, True))
+            for c in children:
+                if size.get(id(c)) == -1:
+                    raise _Refused("a YAML alias refers to a mapping or list that contains it")
+                stack.append((c, False))
+            continue
+        size[key] = 1 + sum(size[id(c)] for c in children)
+        depth[key] = 1 + max((depth[id(c)] for c in children), default=0)
+        if size[key] > MAX_VALUES:
+            raise _Refused(
+                f"expands to more than {MAX_VALUES:,} values (YAML anchors and aliases); "
+                "a robot or task file needs a few hundred"
+            )
+        if depth[key] > MAX_DEPTH:
+            raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+
+
+def _check_plain(data) -> None:
+    # Values a robot or task file can hold; YAML tags such as !!set, !!binary or a date
+    # construct other types that no field expects.
+    stack = [(data, "document", 0)]
+    while stack:
+        value, where, level = stack.pop()
+        if level > MAX_DEPTH:
+            raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+        if not isinstance(value, _PLAIN):
+            raise _Refused(
+                f"{where}: a {type(value).__name__} (a YAML tag such as !!set, !!binary or a "
+                "date) is not a value dharm reads; expected a mapping, list, text, number, "
+                "true/false or null"
+            )
+        if isinstance(value, dict):
+            for k, v in value.items():
+                if not isinstance(k, (str, int, float, bool, type(None))):
+                    raise _Refused(
+                        f"{where}: a mapping key must be plain text, got a {type(k).__name__}"
+                    )
+                stack.append((v, f"{k}" if where == "document" else f"{where}.{k}", level + 1))
+        elif isinstance(value, list):
+            stack.extend((v, f"{where}[{i}]", level + 1) for i, v in enumerate(value))
+
+
+def _cut(text, limit: int = 160) -> str:
+    text = " ".join(str(text).split())
+    return text if len(text) <= limit else text[: limit - 1] + "…"

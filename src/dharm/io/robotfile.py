@@ -7,15 +7,29 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from dharm.errors import DharmError, RobotFileError
+from dharm.io.fields import (
+    ANGLE_UNITS,
+    LENGTH_UNITS,
+    MAX_LENGTH,
+    Where,
+    read_choice,
+    read_number,
+    read_text,
+    read_transform,
+    read_units,
+    read_vector,
+    shown,
+)
 from dharm.robot import DEFAULT_SPEED, PRISMATIC, REVOLUTE, Robot
 
-LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
-ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
+__all__ = ["ANGLE_UNITS", "LENGTH_UNITS", "read_robot_file", "robot_from_dict", "robot_to_dict"]
+
 _JOINT_KEYS = {"type", "theta", "d", "a", "alpha", "limits", "name", "direction", "speed"}
 _TOP_KEYS = {
     "name",
@@ -30,56 +44,35 @@ _TOP_KEYS = {
 }
 
 
-class _Where:
-    """Builds error messages that name the file and the field."""
-
-    def __init__(self, path: str):
-        self.path = path
-
-    def error(self, field: str, message: str) -> RobotFileError:
-        return RobotFileError(f"{self.path}: {field}: {message}")
-
-
 def read_robot_file(path) -> Robot:
     """Return the robot described by a .yaml/.yml/.json robot file."""
     from dharm.io.document import read_document
 
     data = read_document(path, RobotFileError)
-    return robot_from_dict(data, _Where(str(Path(path))))
+    return robot_from_dict(data, Where(str(Path(path)), RobotFileError))
 
 
-def _number(value, where: _Where, field: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise where.error(field, f"expected a number, got {value!r}")
-    try:
-        x = float(value)
-    except OverflowError:
-        x = math.inf
-    if not math.isfinite(x):
-        shown = value if isinstance(value, float) else "an integer beyond the float range"
-        raise where.error(field, f"expected a finite number, got {shown}")
+def _length(value, where: Where, field: str, unit: float) -> float:
+    x = read_number(value, where, field) * unit
+    if abs(x) > MAX_LENGTH:
+        raise where.error(
+            field, f"{x:g} m is no robot's size: expected at most {MAX_LENGTH:g} m in magnitude"
+        )
     return x
 
 
-def _vector(value, n: int, where: _Where, field: str) -> np.ndarray:
-    if not isinstance(value, (list, tuple)) or len(value) != n:
-        raise where.error(field, f"expected a list of {n} numbers, got {value!r}")
-    return np.array([_number(v, where, f"{field}[{i}]") for i, v in enumerate(value)])
-
-
-def _transform(value, where: _Where, field: str, length: float, angle: float) -> np.ndarray:
-    from dharm.se3 import pose
-
-    if value is None:
+def _transform(value, where: Where, field: str, length: float, angle: float) -> np.ndarray:
+    if value is None or value == {}:
         return np.eye(4)
-    if not isinstance(value, dict) or set(value) - {"xyz", "rpy"}:
-        raise where.error(field, f"expected a mapping with keys xyz and rpy, got {value!r}")
-    xyz = _vector(value.get("xyz", [0, 0, 0]), 3, where, f"{field}.xyz") * length
-    rpy = _vector(value.get("rpy", [0, 0, 0]), 3, where, f"{field}.rpy") * angle
-    return pose(xyz, rpy=rpy)
+    T = read_transform(value, where, field, length, angle)
+    if np.abs(T[:3, 3]).max() > MAX_LENGTH:
+        raise where.error(
+            f"{field}.xyz", f"no robot's size: expected at most {MAX_LENGTH:g} m in magnitude"
+        )
+    return T
 
 
-def robot_from_dict(data, where: _Where) -> Robot:
+def robot_from_dict(data, where: Where) -> Robot:
     """Return the robot of a parsed robot file; `where` names the file in errors."""
     if not isinstance(data, dict):
         raise where.error("document", f"expected a mapping of fields, got {type(data).__name__}")
@@ -92,24 +85,11 @@ def robot_from_dict(data, where: _Where) -> Robot:
     for key in ("convention", "units", "joints"):
         if key not in data:
             raise where.error(key, "missing (required)")
-    convention = data["convention"]
-    if convention not in ("standard", "modified"):
-        raise where.error("convention", f"expected 'standard' or 'modified', got {convention!r}")
-    units = data["units"]
-    if not isinstance(units, dict) or set(units) != {"length", "angle"}:
-        raise where.error("units", f"expected {{length: m|mm, angle: rad|deg}}, got {units!r}")
-    if not isinstance(units["length"], str) or units["length"] not in LENGTH_UNITS:
-        raise where.error(
-            "units.length", f"expected one of {list(LENGTH_UNITS)}, got {units['length']!r}"
-        )
-    if not isinstance(units["angle"], str) or units["angle"] not in ANGLE_UNITS:
-        raise where.error(
-            "units.angle", f"expected one of {list(ANGLE_UNITS)}, got {units['angle']!r}"
-        )
-    length, angle = LENGTH_UNITS[units["length"]], ANGLE_UNITS[units["angle"]]
+    convention = read_choice(data["convention"], ("standard", "modified"), where, "convention")
+    length, angle = read_units(data["units"], where)
     joints = data["joints"]
     if not isinstance(joints, list) or not joints:
-        raise where.error("joints", f"expected a non-empty list of joint rows, got {joints!r}")
+        raise where.error("joints", f"expected a non-empty list of joint rows, got {shown(joints)}")
 
     rows, types, qlim, speeds, dirs, names = [], [], [], [], [], []
     for i, row in enumerate(joints):
@@ -117,7 +97,7 @@ def robot_from_dict(data, where: _Where) -> Robot:
         if not isinstance(row, dict):
             raise where.error(
                 at,
-                f"expected a mapping such as {{type: revolute, theta: 0, d: 0, a: 0, alpha: 0, limits: [lo, hi]}}, got {row!r}",
+                f"expected a mapping such as {{type: revolute, theta: 0, d: 0, a: 0, alpha: 0, limits: [lo, hi]}}, got {shown(row)}",
             )
         unknown = set(row) - _JOINT_KEYS
         if unknown:
@@ -125,18 +105,16 @@ def robot_from_dict(data, where: _Where) -> Robot:
                 f"{at}, {sorted(map(str, unknown))[0]}",
                 f"unknown field; expected some of {sorted(_JOINT_KEYS)}",
             )
-        kind = row.get("type", REVOLUTE)
-        if kind not in (REVOLUTE, PRISMATIC):
-            raise where.error(f"{at}, type", f"expected 'revolute' or 'prismatic', got {kind!r}")
+        kind = read_choice(row.get("type", REVOLUTE), (REVOLUTE, PRISMATIC), where, f"{at}, type")
         for key in ("theta", "d", "a", "alpha", "limits"):
             if key not in row:
                 raise where.error(f"{at}, {key}", "missing (required)")
-        theta, d, a, alpha = (
-            _number(row[k], where, f"{at}, {k}") for k in ("theta", "d", "a", "alpha")
-        )
-        rows.append([theta * angle, d * length, a * length, alpha * angle])
+        theta = read_number(row["theta"], where, f"{at}, theta") * angle
+        alpha = read_number(row["alpha"], where, f"{at}, alpha") * angle
+        d, a = (_length(row[k], where, f"{at}, {k}", length) for k in ("d", "a"))
+        rows.append([theta, d, a, alpha])
         motion_unit = angle if kind == REVOLUTE else length
-        lim = _vector(row["limits"], 2, where, f"{at}, limits") * motion_unit
+        lim = read_vector(row["limits"], 2, where, f"{at}, limits") * motion_unit
         if lim[0] > lim[1]:
             raise where.error(
                 f"{at}, limits", f"expected [lower, upper] with lower ≤ upper, got {row['limits']}"
@@ -146,17 +124,17 @@ def robot_from_dict(data, where: _Where) -> Robot:
         if speed is None:
             speeds.append(DEFAULT_SPEED[kind])
         else:
-            s = _number(speed, where, f"{at}, speed")
+            s = read_number(speed, where, f"{at}, speed")
             if s <= 0:
                 raise where.error(f"{at}, speed", f"expected a positive speed, got {speed!r}")
             speeds.append(s * motion_unit)
         direction = row.get("direction", 1)
         if direction not in (1, -1) or isinstance(direction, bool):
-            raise where.error(f"{at}, direction", f"expected 1 or -1, got {direction!r}")
+            raise where.error(f"{at}, direction", f"expected 1 or -1, got {shown(direction)}")
         dirs.append(float(direction))
         name = row.get("name", f"J{i + 1}")
         if not isinstance(name, str) or not name:
-            raise where.error(f"{at}, name", f"expected a joint name, got {name!r}")
+            raise where.error(f"{at}, name", f"expected a joint name, got {shown(name)}")
         if name in names:
             raise where.error(
                 f"{at}, name",
@@ -170,10 +148,7 @@ def robot_from_dict(data, where: _Where) -> Robot:
     watched = _watched(data.get("singularity"), names, where)
     text = {}
     for key in ("name", "description", "source"):
-        value = data.get(key, "")
-        if not isinstance(value, str):
-            raise where.error(key, f"expected text, got {value!r}")
-        text[key] = value
+        text[key] = read_text(data.get(key, ""), where, key)
     try:
         return Robot.from_dh(
             rows,
@@ -185,7 +160,7 @@ def robot_from_dict(data, where: _Where) -> Robot:
             names=names,
             base=base,
             tool=tool,
-            name=text["name"] or Path(where.path).stem,
+            name=text["name"] or Path(where.where).stem,
             watched=watched,
             description=text["description"],
             source=text["source"],
@@ -194,22 +169,22 @@ def robot_from_dict(data, where: _Where) -> Robot:
         raise where.error("model", str(exc)) from None
 
 
-def _watched(section, names, where: _Where):
+def _watched(section, names, where: Where):
     if section is None:
         return ()
     if not isinstance(section, dict) or set(section) - {"pairs"}:
-        raise where.error("singularity", f"expected {{pairs: [[J4, J6], …]}}, got {section!r}")
+        raise where.error("singularity", f"expected {{pairs: [[J4, J6], …]}}, got {shown(section)}")
     groups = section.get("pairs") or []
     if not isinstance(groups, list):
         raise where.error(
-            "singularity.pairs", f"expected a list of joint-name lists, got {groups!r}"
+            "singularity.pairs", f"expected a list of joint-name lists, got {shown(groups)}"
         )
     out = []
     for i, g in enumerate(groups):
         if not isinstance(g, list) or len(g) < 2 or any(j not in names for j in g):
             raise where.error(
                 f"singularity.pairs row {i + 1}",
-                f"expected ≥ 2 joint names from {names}, got {g!r}",
+                f"expected ≥ 2 joint names from {names}, got {shown(g)}",
             )
         out.append(tuple(g))
     return tuple(out)
@@ -223,28 +198,30 @@ def robot_to_dict(robot: Robot) -> dict:
         raise RobotFileError(
             f"{robot.name}: a robot file holds a DH table, and this robot came from a URDF chain; save it as .urdf"
         )
-    deg = 180.0 / math.pi
+    rad = math.pi / 180.0
     joints = []
     for i, name in enumerate(robot.joint_names):
         theta, d, a, alpha = robot.dh.rows[i]
-        motion = deg if robot.joint_types[i] == REVOLUTE else 1.0
+        motion = rad if robot.joint_types[i] == REVOLUTE else 1.0
         row = {
             "name": name,
             "type": robot.joint_types[i],
-            "theta": float(theta * deg),
-            "d": float(d),
-            "a": float(a),
-            "alpha": float(alpha * deg),
-            "limits": [float(v * motion) for v in robot.qlim[i]],
-            "speed": float(robot.qd_max[i] * motion),
+            "theta": _clean(theta, rad),
+            "d": _clean(d, 1.0),
+            "a": _clean(a, 1.0),
+            "alpha": _clean(alpha, rad),
+            "limits": [_clean(v, motion) for v in robot.qlim[i]],
+            "speed": _clean(robot.qd_max[i], motion),
         }
         if robot.directions[i] < 0:
             row["direction"] = -1
         joints.append(row)
 
     def frame(T):
-        xyz, rpy = as_xyz_rpy(T, degrees=True)
-        return {"xyz": xyz.tolist(), "rpy": rpy.tolist()}
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Gimbal lock detected")
+            xyz, rpy = as_xyz_rpy(T)
+        return {"xyz": [_clean(v, 1.0) for v in xyz], "rpy": _clean_rpy(rpy)}
 
     return {
         "name": robot.name,
@@ -257,6 +234,43 @@ def robot_to_dict(robot: Robot) -> dict:
         "tool": frame(robot.tool),
         "singularity": {"pairs": [list(g) for g in robot.watched]},
     }
+
+
+def _clean(x_si, unit: float) -> float:
+    """Return the shortest decimal v with v · unit == x_si exactly (what the loader computes).
+
+    A 250° limit is stored as 250 · π/180 rad; dividing back gives 250.00000000000003,
+    while 250 reloads to the very same radians. Falls back to x_si / unit.
+    """
+    x = float(x_si)
+    v = x / unit
+    for digits in range(1, 18):
+        c = float(f"{v:.{digits}g}")
+        if c * unit == x:
+            return _plain(c)
+    return _plain(v)
+
+
+def _clean_rpy(rpy) -> list:
+    """Return rpy [deg] with the fewest digits whose rotation equals that of `rpy` [rad].
+
+    An rpy read back from a matrix is not the file's 45° to the last bit, so "equal"
+    is to rounding (2 ulp of 1), well inside what any pose comparison resolves.
+    """
+    from dharm.se3 import pose
+
+    R = pose(rpy=rpy)[:3, :3]
+    deg = np.degrees(np.asarray(rpy, dtype=np.float64))
+    for digits in range(1, 18):
+        c = [float(f"{v:.{digits}g}") for v in deg]
+        if np.abs(pose(rpy=np.radians(c))[:3, :3] - R).max() <= 4.5e-16:
+            return [_plain(v) for v in c]
+    return [_plain(float(v)) for v in deg]
+
+
+def _plain(v: float):
+    # 90 rather than 90.0, and never -0.0, in the file.
+    return int(v) if v.is_integer() and abs(v) < 1e15 else v + 0.0
 
 
 def write_robot_file(robot: Robot, path) -> None:

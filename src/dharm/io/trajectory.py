@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,14 +53,15 @@ def joint_trajectory_message(t, q, qd, joint_names, frame_id: str = "base_link")
     t, q, qd = _check(t, q, qd)
     points = []
     for k in range(len(t)):
-        sec = math.floor(t[k])
+        # Round to whole nanoseconds first, so 0.9999999999 s is (1, 0), never (0, 10**9).
+        sec, nanosec = divmod(int(round(t[k] * 1e9)), 10**9)
         points.append(
             {
                 "positions": q[k].tolist(),
                 "velocities": qd[k].tolist(),
                 "accelerations": [],
                 "effort": [],
-                "time_from_start": {"sec": int(sec), "nanosec": int(round((t[k] - sec) * 1e9))},
+                "time_from_start": {"sec": sec, "nanosec": nanosec},
             }
         )
     return {

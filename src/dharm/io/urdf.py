@@ -17,29 +17,41 @@ from pathlib import Path
 
 import numpy as np
 
-from dharm.errors import URDFError
+from dharm.errors import InputError, URDFError
+from dharm.io.fields import MAX_LENGTH, MAX_MAGNITUDE, shown, strict_float
 from dharm.robot import DEFAULT_SPEED, PRISMATIC, REVOLUTE, Robot
 from dharm.se3 import as_xyz_rpy, pose
 
 _MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
 _RX_PI = np.diag([1.0, -1.0, -1.0])
-#: Limits when a joint gives none [rad or m] (continuous joints: [-π, π] unless given).
-_DEFAULT_LIMITS = {REVOLUTE: (-math.pi, math.pi), PRISMATIC: (0.0, 1.0)}
+#: Limits of a continuous joint that gives none [rad].
+_CONTINUOUS = (-math.pi, math.pi)
 
 
 # ----------------------------------------------------------------------------- import
-def load_urdf(path, *, base_link: str | None = None, tip_link: str | None = None) -> Robot:
+def load_urdf(
+    path,
+    *,
+    base_link: str | None = None,
+    tip_link: str | None = None,
+    default_limits: tuple[float, float] | None = None,
+) -> Robot:
     """Return the serial chain of the URDF file `path` from `base_link` to `tip_link`.
 
     `base_link` defaults to the tree's root link, `tip_link` to the single leaf below
     it (a branching tree needs `tip_link`). Revolute, continuous and prismatic joints
     with any axis become the robot's joints (named as in the file); fixed joints fold
     into the fixed transforms. Limits are read from ``<limit lower upper velocity>``
-    [rad, m, rad/s, m/s]; a continuous joint without lower/upper gets [-π, π] rad, a
-    joint without them gets ±π rad (prismatic [0, 1] m), a missing velocity dharm's
-    default speed (`dharm.robot.DEFAULT_SPEED`). Every problem raises `URDFError`
-    naming the file and the element.
+    [rad, m, rad/s, m/s]. A revolute or prismatic joint needs lower and upper (as
+    urdfdom requires its ``<limit>``): one without them is an error naming the joint,
+    unless `default_limits` (lo, hi) [rad or m] is given, e.g. ``(-math.pi, math.pi)``,
+    to use for such joints. A continuous joint without lower/upper gets [-π, π] rad; a
+    missing velocity gets dharm's default speed (`dharm.robot.DEFAULT_SPEED`). Numbers
+    are read strictly (``1_0``, ``inf`` and ``nan`` are errors), and lengths beyond
+    `dharm.io.fields.MAX_LENGTH` are refused. Every problem raises `URDFError` naming
+    the file and the element.
     """
+    fallback = _check_default_limits(default_limits)
     p = Path(path)
     root = _read_xml(p)
     tree = _Tree(p, root)
@@ -75,7 +87,7 @@ def load_urdf(path, *, base_link: str | None = None, tip_link: str | None = None
         joint_type = _MOVING[kind]
         names.append(jname)
         types.append(joint_type)
-        lo_hi, speed = _limits(p, joint, kind, joint_type)
+        lo_hi, speed = _limits(p, joint, kind, joint_type, fallback)
         qlim.append(lo_hi)
         qd_max.append(speed)
     F.append(T)
@@ -124,7 +136,13 @@ def _read_xml(p: Path) -> ET.Element:
         raise URDFError(f"{p}: cannot read the URDF file ({exc.strerror or exc})") from None
     except ET.ParseError as exc:
         line, col = exc.position
-        raise URDFError(f"{p}: not valid XML at line {line}, column {col + 1}: {exc}") from None
+        raise URDFError(
+            f"{p}: not valid XML at line {line}, column {col + 1}: {shown(str(exc))}"
+        ) from None
+    except (LookupError, ValueError, UnicodeError) as exc:  # encoding="bogus" and the like
+        raise URDFError(f"{p}: cannot decode the URDF file ({shown(str(exc))})") from None
+    except RecursionError:
+        raise URDFError(f"{p}: elements nested too deeply to be a URDF file") from None
     if _local(root.tag) != "robot":
         raise URDFError(f"{p}: expected a <robot> root element, got <{_local(root.tag)}>")
     return root
@@ -240,33 +258,37 @@ class _Tree:
 def _numbers(p: Path, joint: ET.Element, tag: str, attr: str, default: str) -> np.ndarray:
     el = _child(joint, tag)
     text = default if el is None else el.get(attr, default)
-    try:
-        v = np.array([float(s) for s in text.split()], dtype=np.float64)
-    except ValueError:
-        v = np.array([])
-    if v.shape != (3,) or not np.isfinite(v).all():
+    values = [strict_float(s) for s in text.split()]
+    if len(values) != 3 or None in values:
         raise URDFError(
             f"{p}: joint {joint.get('name')!r} <{tag} {attr}>: "
-            f"expected 3 finite numbers, got {text!r}"
+            f"expected 3 finite decimal numbers, got {shown(text)}"
         )
-    return v
+    return np.array(values, dtype=np.float64)
 
 
 def _origin(p: Path, joint: ET.Element) -> np.ndarray:
     xyz = _numbers(p, joint, "origin", "xyz", "0 0 0")
+    if np.abs(xyz).max() > MAX_LENGTH:
+        raise URDFError(
+            f"{p}: joint {joint.get('name')!r} <origin xyz>: {xyz.tolist()} m is no robot's "
+            f"size: expected at most {MAX_LENGTH:g} m in magnitude"
+        )
     rpy = _numbers(p, joint, "origin", "rpy", "0 0 0")
     return pose(xyz, rpy=rpy)
 
 
 def _axis(p: Path, joint: ET.Element) -> np.ndarray:
     a = _numbers(p, joint, "axis", "xyz", "1 0 0")  # URDF's default axis is x
-    norm = np.linalg.norm(a)
-    if norm < 1e-12:
+    # Scale before the norm: |(1e200, 1e200, 0)| overflows, and 1e-200 components underflow.
+    big = np.abs(a).max()
+    if big == 0.0:
         raise URDFError(
             f"{p}: joint {joint.get('name')!r} <axis xyz>: "
             f"expected a non-zero direction, got {a.tolist()}"
         )
-    return a / norm
+    a = a / big
+    return a / np.linalg.norm(a)
 
 
 def _align_z(a: np.ndarray) -> np.ndarray:
@@ -279,27 +301,55 @@ def _align_z(a: np.ndarray) -> np.ndarray:
     return flip @ (np.eye(3) + K + K @ K / (1.0 + c))
 
 
-def _limits(p: Path, joint: ET.Element, kind: str, joint_type: str) -> tuple[tuple, float]:
+def _check_default_limits(default_limits):
+    if default_limits is None:
+        return None
+    try:
+        lo, hi = (float(v) for v in default_limits)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"default_limits: expected (lower, upper) [rad or m], got {shown(default_limits)}"
+        ) from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+        raise InputError(
+            f"default_limits: expected finite lower ≤ upper [rad or m], got ({lo}, {hi})"
+        )
+    return lo, hi
+
+
+def _limits(p: Path, joint: ET.Element, kind: str, joint_type: str, fallback):
     jname = joint.get("name")
     el = _child(joint, "limit")
     attrs = {} if el is None else el.attrib
+    bound = MAX_LENGTH if joint_type == PRISMATIC else MAX_MAGNITUDE
     values = {}
     for key in ("lower", "upper", "velocity"):
         if key in attrs:
-            try:
-                values[key] = float(attrs[key])
-            except ValueError:
-                values[key] = math.nan
-            if not math.isfinite(values[key]):
+            x = strict_float(attrs[key])
+            if x is None:
                 raise URDFError(
                     f"{p}: joint {jname!r} <limit {key}>: "
-                    f"expected a finite number, got {attrs[key]!r}"
+                    f"expected a finite decimal number, got {shown(attrs[key])}"
                 )
-    lo, hi = _DEFAULT_LIMITS[joint_type]
+            if abs(x) > bound:
+                raise URDFError(
+                    f"{p}: joint {jname!r} <limit {key}>: expected a magnitude of at most "
+                    f"{bound:g}, got {x:g}"
+                )
+            values[key] = x
     if "lower" in values and "upper" in values:
         lo, hi = values["lower"], values["upper"]
-    elif kind != "continuous":
-        lo, hi = values.get("lower", lo), values.get("upper", hi)
+    elif kind == "continuous":
+        lo, hi = _CONTINUOUS
+    elif fallback is not None:
+        lo, hi = values.get("lower", fallback[0]), values.get("upper", fallback[1])
+    else:
+        missing = "no <limit> element" if el is None else "<limit> without lower and upper"
+        raise URDFError(
+            f"{p}: joint {jname!r} is {kind} with {missing}: expected "
+            f'<limit lower="…" upper="…" velocity="…"/> [rad or m] (urdfdom refuses it too); '
+            "pass default_limits=(lo, hi) to load such joints with those limits"
+        )
     if lo > hi:
         raise URDFError(
             f"{p}: joint {jname!r} <limit>: expected lower ≤ upper, got lower={lo}, upper={hi}"
