@@ -33,7 +33,11 @@ whether the path completed, the smallest σ_min met, and the wall time of `track
 
 Targets (PASS/FAIL): the guarded tracker keeps every joint within its speed limit
 (peak ratio ≤ 1) in every scenario; on the wrist crossings the plain pseudo-inverse
-exceeds them (peak ratio > 1); Guard.step ≤ 50 µs; screen ≤ 20 ms; scan ≤ 2 s.
+exceeds them (peak ratio > 1); on the "avoid" scenarios the guarded peak P ≤ 0.99 and
+its position error ≤ 0.1 mm wherever self-motion can avoid the alignment within the speed
+limits (the replanner's avoiding joint path stays within them; else only the speed
+target applies and the figures are reported); Guard.step ≤ 50 µs; screen ≤ 20 ms;
+scan ≤ 2 s.
 """
 
 from __future__ import annotations
@@ -54,6 +58,22 @@ import _common as C  # noqa: E402
 
 CONTROLLERS = ("pinv", "dls", "guarded")
 SPEED_OK = 1.0 + 1e-9  # the trajectory's own tolerance on |q̇|/q̇max
+P_OK = 0.99  # the critical threshold the avoidance must stay under
+POS_OK = 1e-4  # [m] the avoidance's position tolerance (seed 000: 0.1 mm)
+#: P-penalty settings of the "guarded+P" rows: λ_P [m²/s²], horizon [s].
+P_PENALTY = (1000.0, 0.1)
+#: Avoidance scenarios: key -> (robot, joint swept through 0, duration [s]).
+AVOID = {
+    "lwr4_J6": ("lwr4", "J6", 4.0),
+    "iiwa14_J6": ("iiwa14", "J6", 4.0),
+    "humanoid7_J6": ("humanoid7", "J6", 4.0),
+    "lwr4_J2": ("lwr4", "J2", 4.0),
+    "lwr4_J6_2s": ("lwr4", "J6", 2.0),
+    "iiwa14_J6_2s": ("iiwa14", "J6", 2.0),
+    "lwr4_J2_2s": ("lwr4", "J2", 2.0),
+}
+AVOID_Q = [0.2, 0.6, 0.3, -1.3, 0.2, 0.9, 0.1]
+AVOID_SWEEP = 0.3  # [rad] each side of the aligned value
 GUARD_US = 50.0
 SCREEN_MS = 20.0
 SCAN_S = 2.0
@@ -222,6 +242,39 @@ def elbow_stretch() -> Scenario:
     )
 
 
+def avoid_scenario(key: str) -> Scenario:
+    import dharm
+    from dharm.motion.path import line
+    from dharm.motion.replanning import replan
+
+    name, joint, duration = AVOID[key]
+    robot = dharm.load(name)
+    j = robot.joint_index(joint)
+    qa = np.asarray(AVOID_Q, dtype=float)
+    qa[j] = AVOID_SWEEP
+    qb = qa.copy()
+    qb[j] = -AVOID_SWEEP
+    path = line(robot.fk(qa), robot.fk(qb), duration)
+    plan = replan(robot, path, qa, strategy="nullspace").candidates[0]
+    Q = plan.report.q
+    return Scenario(
+        key,
+        robot,
+        path,
+        qa,
+        "avoid",
+        f"{joint} from {AVOID_SWEEP:+g} to {-AVOID_SWEEP:+g} rad through the alignment at "
+        f"{joint} = 0, {duration:g} s",
+        {
+            "joint": joint,
+            "replan_peak_P": float(plan.report.summary()["peak_parallel_index"]),
+            "replan_peak_speed_ratio": float(
+                (np.abs(np.diff(Q, axis=0)) / path.dt / robot.qd_max).max()
+            ),
+        },
+    )
+
+
 def task_scenario() -> Scenario:
     from dharm.app.task import builtin_task_path, load_task
 
@@ -253,11 +306,16 @@ def bench_scenario(sc: Scenario, cfg: Config, rep: C.Report) -> None:
         description=sc.description,
         **sc.ref,
     )
-    for controller in CONTROLLERS:
+    runs = [(c, c, {}) for c in CONTROLLERS]
+    if sc.kind == "wrist":
+        lam, horizon = P_PENALTY
+        runs.append(("guarded+P", "guarded", {"p_penalty": lam, "p_horizon": horizon}))
+    plain_P = None
+    for label, controller, options in runs:
         result = {}
 
-        def run(controller=controller, result=result):
-            result["t"] = track(sc.robot, sc.path, sc.q0, controller=controller)
+        def run(controller=controller, options=options, result=result):
+            result["t"] = track(sc.robot, sc.path, sc.q0, controller=controller, **options)
 
         t = C.time_call(run, repeat=cfg.repeat, warmup=1)
         traj = result["t"]
@@ -265,7 +323,20 @@ def bench_scenario(sc: Scenario, cfg: Config, rep: C.Report) -> None:
         ratio = traj.speed_ratio
         k, i = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
         target = None
-        if controller == "guarded":
+        if label == "pinv":
+            plain_P = s["peak_parallel_index"]
+        feasible = sc.ref.get("replan_peak_speed_ratio", math.inf) <= SPEED_OK
+        if label == "guarded" and sc.kind == "avoid" and feasible:
+            ok = s["peak_pos_error"] <= POS_OK and s["peak_speed_ratio"] <= SPEED_OK
+            target = C.target(
+                s["peak_parallel_index"] if ok else math.inf,
+                "<=",
+                P_OK,
+                text="guarded self-motion: peak P ≤ 0.99, pos err ≤ 0.1 mm, speeds in limits"
+                + (f" (pinv peak P {plain_P:.4f})" if plain_P is not None else ""),
+                metric="peak_parallel_index",
+            )
+        elif label == "guarded":
             target = C.target(
                 s["peak_speed_ratio"],
                 "<=",
@@ -273,7 +344,7 @@ def bench_scenario(sc: Scenario, cfg: Config, rep: C.Report) -> None:
                 text="guarded keeps every joint within its speed limit",
                 metric="peak_speed_ratio",
             )
-        elif controller == "pinv" and sc.kind == "wrist":
+        elif label == "pinv" and sc.kind == "wrist":
             target = C.target(
                 s["peak_speed_ratio"],
                 ">=",
@@ -300,7 +371,8 @@ def bench_scenario(sc: Scenario, cfg: Config, rep: C.Report) -> None:
             n=sc.robot.n,
             cpu_s_per_call=t.cpu_median,
             scenario=sc.key,
-            controller=controller,
+            controller=label,
+            options=options,
             completed=bool(s["completed"]),
             peak_speed_ratio=s["peak_speed_ratio"],
             peak_speed_joint=sc.robot.joint_names[i],
@@ -308,6 +380,9 @@ def bench_scenario(sc: Scenario, cfg: Config, rep: C.Report) -> None:
             peak_pos_error=s["peak_pos_error"],
             peak_rot_error=s["peak_rot_error"],
             min_sigma=s["min_sigma"],
+            peak_parallel_index=s["peak_parallel_index"],
+            jitter=s["peak_jitter"],
+            jitter_per_joint=s["jitter"],
             speed_violations=s["speed_violations"],
             limit_violations=s["limit_violations"],
             duration=s["duration"],
@@ -461,6 +536,11 @@ def _ref(row):
         return f"exact: min |{row['joint']}| = {row['ref_min_abs']:.2e} rad ({row['ref_method']})"
     if row.get("ref_end_abs") is not None:
         return f"exact: |{row['joint']}| = {row['ref_end_abs']:.3g} rad at the end"
+    if row.get("replan_peak_P") is not None:
+        return (
+            f"replan (null space): peak P {row['replan_peak_P']:.4f}, "
+            f"peak speed {row['replan_peak_speed_ratio']:.3g}× q̇max"
+        )
     return ""
 
 
@@ -490,7 +570,9 @@ def print_tables(rep: C.Report, cfg: Config) -> None:
             ("over-limit samples", lambda r: f"{r['speed_violations']:,}", "right"),
             ("peak pos err (mm)", lambda r: C.fmt_num(r["peak_pos_error"] * 1e3), "right"),
             ("peak rot err (mrad)", lambda r: C.fmt_num(r["peak_rot_error"] * 1e3), "right"),
+            ("jitter (rad/s²)", lambda r: C.fmt_num(r["jitter"]), "right"),
             ("min σ_min", lambda r: C.fmt_num(r["min_sigma"]), "right"),
+            ("peak P", lambda r: f"{r['peak_parallel_index']:.4f}", "right"),
             ("min |watched|", lambda r: C.fmt_num(r.get("min_abs_watched")), "right"),
             ("end (s)", lambda r: f"{r['duration']:.3f}", "right"),
             ("track (ms)", lambda r: C.fmt_num(r["value"] * 1e3), "right"),
@@ -556,6 +638,7 @@ def main(argv=None) -> int:
         ("lwr4_elbow", elbow_stretch),
         ("humanoid7_insertion", task_scenario),
     ]
+    builders += [(key, lambda key=key: avoid_scenario(key)) for key in AVOID]
     for name, build in builders:
         try:
             sc = build()

@@ -281,6 +281,10 @@ def test_trajectory_is_immutable_and_summarises():
         ({"task_weights": [1, 1, 1]}, "task_weights"),
         ({"task_weights": [1, 1, 1, 0, 1, 1]}, r"task_weights\[3\]"),
         ({"nullspace": "wiggle"}, "nullspace"),
+        ({"nullspace_from": 1.0}, "nullspace_from"),
+        ({"nullspace_from": "high"}, "nullspace_from"),
+        ({"p_penalty": float("inf")}, "p_penalty"),
+        ({"p_horizon": 0.0}, "p_horizon"),
         ({"speed": 2.0}, "speed"),
     ],
 )

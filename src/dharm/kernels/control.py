@@ -16,9 +16,10 @@ position limit (tracking) or frozen by the guard gets q̇ = 0 and the others sol
 task alone. On a redundant arm (n > 6) the self-motion of `dharm.kernels.nullspace`
 (the one projector, objective and gradient replanning uses too) is added: its gradient
 once per cycle from the cycle's Jacobian, projected onto the null space of the joints
-left free. The P-penalty (seed 000 §3.2) adds λ_P·P(q + q̇·dt)² to the damped
-least-squares cost; linearised (the dt² term dropped) it adds −λ_P·dt·P·∇P to Jᵀ W v,
-a push away from the worst watched alignment that costs task accuracy.
+left free. The P-penalty (seed 000 §3.2) adds λ_P·(P(q + τ q̇) − p_on)₊² to the damped
+least-squares cost (P of the worst watched pair, linearised: P + τ ∇P·q̇), solved by
+the normal equations (`_penalised_solve`): it holds the arm back from the alignment at
+the cost of task accuracy, and costs nothing while P < p_on.
 
 The Jacobian is computed once per cycle; σ_min, condition, manipulability and P come
 from it (`_figures`).
@@ -396,12 +397,14 @@ def _figures(J, types, pairs, out):
 
 
 @njit(cache=True)
-def _penalty(J, types, pairs, weight, horizon, g, coef):
-    # g = ∇P of the worst watched pair (P = |c|, ∇P = sign(c) ∇c); coef = [λ_P τ², λ_P τ P].
+def _penalty(J, types, pairs, weight, horizon, p_on, g, coef):
+    # g = ∇P of the worst watched pair (P = |c|, ∇P = sign(c) ∇c); coef = [λ_P τ², λ_P τ P̃]
+    # with P̃ = P − p_on past the activation, zero (and no penalty) below it.
     g[:] = 0.0
     c, m = ns.worst_pair(J, types, pairs)
-    coef[0] = weight * horizon * horizon
-    coef[1] = weight * horizon * abs(c)
+    over = abs(c) - p_on
+    coef[0] = weight * horizon * horizon if over > 0.0 else 0.0
+    coef[1] = weight * horizon * max(over, 0.0)
     if m >= 0:
         ns.cos_gradient(J, types, pairs[m, 0], pairs[m, 1], 1.0 if c >= 0.0 else -1.0, g)
 
@@ -477,7 +480,7 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
             if use_null:
                 ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
             if use_push:
-                _penalty(J, types, pairs, params[T_P_PENALTY], params[T_P_HORIZON], *pen)
+                _penalty(J, types, pairs, params[T_P_PENALTY], params[T_P_HORIZON], p_on, *pen)
             f[F_SCALE] = _limited_solve(
                 J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, pen, null, q, qd_max, qlim, dt
             )

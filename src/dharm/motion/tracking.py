@@ -12,7 +12,11 @@ q ← q + q̇·dt with q̇ from one of
 - ``"guarded"`` (default): damping scheduled by σ_min (λ² = 0 for σ_min ≥ `sigma_damping`,
   rising smoothly to `damping`² at σ_min = 0), task weights W (`task_weights`) so that
   the heavily weighted axes keep their accuracy when the damping trades error for speed,
-  a null-space climb of a smooth measure on redundant arms (n > 6), and the joint speed
+  self-motion on redundant arms (n > 6) that keeps the watched axis pairs apart
+  (`nullspace="parallel"`, from P = `nullspace_from`; `dharm.kernels.nullspace`) at up
+  to half the speed limits and never at the task's expense, an optional P-penalty
+  (`p_penalty`, seed 000 §3.2: holds the arm back from an alignment, trading accuracy),
+  and the joint speed
   and position limits enforced: q̇ is scaled uniformly (its direction kept) so that
   max |q̇_i|/q̇max_i ≤ 1, and a joint at a position limit stops there while the others
   take over its share of the task.
@@ -292,7 +296,11 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
     "dls", largest for "guarded"); sigma_damping [m/rad] (0.04: σ_min where the guarded
     damping starts); task_weights (6,) [x y z rx ry rz] > 0 (guarded; default position
     first, `TASK_WEIGHTS`; e.g. (1, 1, 10, 0.1, 0.1, 0.1) to keep an insertion along z);
-    nullspace "manipulability" | "parallel" | None and nullspace_gain (guarded, n > 6);
+    nullspace "parallel" (default: keep the watched pairs apart) | "manipulability" |
+    None, nullspace_gain [rad²/s] (10) and nullspace_from [-] (0.9: the P where the
+    alignment objective switches on) (guarded, n > 6); p_penalty λ_P [m²/s²] (0: off)
+    and p_horizon τ [s] (one servo period): the P-penalty λ_P·(P(q + τ q̇) − 0.9)₊²
+    (guarded);
     overrun [s] (default half the path's duration; 0 for none); tol_pos [m] = 1e-4 and
     tol_rot [rad] = 1e-3 (when the last pose counts as reached); joints: the pairs the
     parallel index watches (default the model's).
