@@ -382,7 +382,7 @@ class Robot:
         links[..., -1, :, :] = links[..., -1, :, :] @ inverse(self.tool)
         return links
 
-    def ik(self, T, q0=None, **options):
+    def ik(self, T, q0=None, *, warm_start=None, **options):
         """Solve inverse kinematics for T_base_tool (4, 4) or a stack (..., 4, 4).
 
         Levenberg–Marquardt with damping that grows with the error, random restarts
@@ -391,7 +391,9 @@ class Robot:
         restarts=50, seed=0, max_iterations=30 (per descent), time_budget [s], method
         "auto" (the closed form, nearest q0, for 6-axis arms that have one and a full-pose
         target; numerical otherwise) | "numerical" | "analytic".
-        `q0` (n,) or (..., n); default the middle of the limits.
+        `q0` (n,) or (..., n); default the middle of the limits. `warm_start`: a
+        `dharm.learn.LearnedIK` trained on this arm; its proposal for (T, q0) is the first
+        seed, refined by the same verified solver.
         Returns: IKResult (arrays for a stack), success verified by FK and the limits.
         """
         from dharm.ik.numerical import IK_OPTIONS, solve_ik
@@ -401,7 +403,7 @@ class Robot:
             raise InputError(
                 f"ik: unknown options {sorted(unknown)}; expected some of {sorted(IK_OPTIONS)}"
             )
-        return solve_ik(self, T, q0, **options)
+        return solve_ik(self, T, q0, warm_start=warm_start, **options)
 
     def ik_all(self, T, q_ref=None, **options) -> np.ndarray:
         """Return every distinct verified solution inside the limits, (k, n), nearest q_ref first.

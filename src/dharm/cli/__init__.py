@@ -10,7 +10,7 @@ from __future__ import annotations
 import os
 import sys
 
-from dharm.cli import bringup, check, kinematics, models, singularity, viz  # noqa: F401  (register commands)
+from dharm.cli import bringup, check, kinematics, learn, models, singularity, viz  # noqa: F401  (register commands)
 from dharm.cli._common import app
 from dharm.errors import DharmError
 

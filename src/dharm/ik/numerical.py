@@ -129,6 +129,7 @@ def solve_ik(
     max_iterations=MAX_ITERATIONS,
     time_budget=None,
     method="auto",
+    warm_start=None,
 ) -> IKResult:
     """Solve IK for T (4, 4) or a stack (..., 4, 4); see `Robot.ik`."""
     T = _pose(T)
@@ -155,6 +156,8 @@ def solve_ik(
             raise InputError(
                 f"q0: one target T (4, 4) takes one q0 ({robot.n},), got shape {q0.shape}"
             )
+    if warm_start is not None:
+        q0 = _warm_start(robot, warm_start, T, q0)
     # The closed form serves full-pose targets (no mask or weights) within the limits.
     if method == "analytic" or (
         method == "auto" and w is _ALL_AXES and limits and _has_closed_form(robot)
@@ -184,6 +187,18 @@ def solve_ik(
     Tf = np.ascontiguousarray(T.reshape(-1, 4, 4))
     Q, S = _solve_rounds(robot, k, Tf, Q0, args, restarts, limits, seed, deadline)
     return _batch_result(robot, k, Tf, Q, S, w, tol_pos, tol_rot, limits, lead, deadline)
+
+
+def _warm_start(robot, model, T, q0):
+    # The network's proposal replaces q0 as the first seed; the solve and its checks stay.
+    if not (hasattr(model, "propose") and hasattr(model, "check_robot")):
+        raise InputError(
+            "warm_start: expected a dharm.learn.LearnedIK (from dharm.learn.train or "
+            f"dharm.learn.load), got {type(model).__name__}"
+        )
+    model.check_robot(robot, name="warm_start")
+    check_finite(q0, name="q0")
+    return model.propose(T, q0)
 
 
 def _better(k, new, old) -> bool:

@@ -1,0 +1,365 @@
+"""Training data for learned IK: (target pose, current configuration) -> configuration.
+
+`make_dataset` samples the arm (Monte Carlo inside the limits); `from_log` reads a
+user's recorded joint trajectory. Both drop samples past a parallel-index threshold,
+can add pose noise and joint-jitter copies, and save to .npz.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from dharm.errors import InputError
+from dharm.learn.model import atomic_savez
+
+#: The seed article's pose noise: ±5 mm per axis, up to 2° about a random axis [m, rad].
+SEED_POSE_NOISE = (0.005, math.radians(2.0))
+#: The seed article's joint jitter for augmented copies [rad, m].
+SEED_JITTER = 0.02
+#: Samples whose configuration has P above this are dropped (the seed's critical line).
+P_MAX = 0.99
+FORMAT = "dharm-learned-ik-data/1"
+
+
+@dataclass(frozen=True, eq=False)
+class Dataset:
+    """Samples for learned IK, N rows.
+
+    T (N, 4, 4): the target poses the network sees (with noise, if any).
+    q_current (N, n) [rad, m]: where the arm is when asked.
+    q (N, n) [rad, m]: the answer to learn, a configuration inside the limits whose FK is
+        the noiseless target.
+    robot_name: the arm. info: how the set was made.
+    """
+
+    T: np.ndarray
+    q_current: np.ndarray
+    q: np.ndarray
+    robot_name: str
+    info: dict
+
+    def __len__(self) -> int:
+        return len(self.q)
+
+    def save(self, path) -> Path:
+        """Write the data set to a .npz file (atomically); return its path."""
+        import json
+
+        p = Path(path)
+        arrays = {
+            "format": np.array(FORMAT),
+            "T": self.T,
+            "q_current": self.q_current,
+            "q": self.q,
+            "robot_name": np.array(self.robot_name),
+            "info": np.array(json.dumps(self.info)),
+        }
+        atomic_savez(p, arrays)
+        return p
+
+
+def load_dataset(path) -> Dataset:
+    """Return the Dataset saved at `path` by `Dataset.save`."""
+    import json
+
+    p = Path(path)
+    try:
+        with np.load(p, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+        if str(data["format"]) != FORMAT:
+            raise KeyError("format")
+        return Dataset(
+            data["T"],
+            data["q_current"],
+            data["q"],
+            str(data["robot_name"]),
+            json.loads(str(data["info"])),
+        )
+    except (OSError, ValueError, KeyError) as exc:
+        raise InputError(f"{p}: expected a learned IK data set ({FORMAT}), got {exc!r}") from None
+
+
+def _check_count(value, name: str, lo: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
+        raise InputError(f"{name}: expected an integer ≥ {lo}, got {value!r}")
+    return int(value)
+
+
+def _check_noise(pose_noise):
+    if pose_noise is None:
+        return None
+    try:
+        pos, rot = (float(v) for v in pose_noise)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"pose_noise: expected None or (position [m], rotation [rad]), got {pose_noise!r}"
+        ) from None
+    if not (math.isfinite(pos) and math.isfinite(rot) and pos >= 0 and rot >= 0):
+        raise InputError(f"pose_noise: expected two finite numbers ≥ 0, got {pose_noise!r}")
+    return pos, rot
+
+
+def _check_fraction(value, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0 < value <= 1:
+        raise InputError(f"{name}: expected a number in (0, 1], got {value!r}")
+    return float(value)
+
+
+def _noisy(T, pose_noise, rng):
+    # Position offsets uniform per axis; a rotation about a random axis by up to rot.
+    from scipy.spatial.transform import Rotation
+
+    pos, rot = pose_noise
+    out = T.copy()
+    out[:, :3, 3] += rng.uniform(-pos, pos, size=(len(T), 3))
+    axis = rng.normal(size=(len(T), 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    R = Rotation.from_rotvec(axis * rng.uniform(0.0, rot, size=(len(T), 1))).as_matrix()
+    out[:, :3, :3] = R @ T[:, :3, :3]
+    return out
+
+
+def _finish(robot, T, qc, q, *, pose_noise, augment, jitter, p_max, rng):
+    # Jittered copies (FK of the jittered q), the P filter, then noise on the inputs only.
+    if augment:
+        qa = np.repeat(q, augment, axis=0)
+        qa += rng.uniform(-jitter, jitter, size=qa.shape)
+        qa = np.clip(qa, robot.qlim[:, 0], robot.qlim[:, 1])
+        q = np.concatenate([q, qa])
+        qc = np.concatenate([qc, np.repeat(qc, augment, axis=0)])
+        T = np.concatenate([T, robot.fk(qa)])
+    keep = robot.parallel_index(q) <= p_max
+    T, qc, q = T[keep], qc[keep], q[keep]
+    if pose_noise is not None:
+        T = _noisy(T, pose_noise, rng)
+    return T, qc, q, int((~keep).sum())
+
+
+def _progress(enabled: bool, what: str, total: int):
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
+
+    progress = Progress(
+        f"[bold]{what}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        disable=not enabled,
+        transient=False,
+    )
+    return progress, progress.add_task(what, total=total)
+
+
+def home(robot, *, seed: int = 0) -> np.ndarray:
+    """Return the label seed: of 1,000 uniform draws, the one with the largest σ_min and P ≤ 0.5.
+
+    Away from every singular family, so that the solutions found from it (the answers
+    the network learns) tend to stay away too. Deterministic for a robot and a seed.
+    """
+    from dharm.singularity.figures import measures
+
+    Q = robot.random_q(1000, seed=seed)
+    m = measures(robot, Q)
+    score = np.where(m.parallel_index <= 0.5, m.sigma_min, -np.inf)
+    if not np.isfinite(score).any():
+        score = -m.parallel_index
+    return Q[int(np.argmax(score))]
+
+
+def make_dataset(
+    robot,
+    n: int,
+    *,
+    seed: int = 0,
+    pose_noise: tuple[float, float] | None = None,
+    augment: int = 0,
+    jitter: float = SEED_JITTER,
+    p_max: float = P_MAX,
+    chunk: int = 50_000,
+    progress: bool = False,
+    out=None,
+) -> Dataset:
+    """Return a Monte-Carlo data set of about `n` samples for `robot`'s learned IK.
+
+    Each sample: q* drawn uniformly inside the limits, its pose T = fk(q*) (batch FK), a
+    current configuration drawn uniformly and independently, and as the answer the
+    solution the verified solver reaches in one descent from `home(robot)` (a seed far
+    from singularities; samples where that descent fails are dropped): a single-valued
+    answer per pose, which a 7-axis arm's many solutions would otherwise blur.
+    `augment` jittered copies per sample (answer ± `jitter` [rad, m], FK again); samples
+    whose answer has P > `p_max` are dropped; `pose_noise` (position [m], rotation
+    [rad], e.g. `SEED_POSE_NOISE`) perturbs the input poses only. Work runs in chunks of
+    `chunk` samples, with a rich progress bar when `progress`. `out`: a path to save
+    the set to (.npz). `info` counts what was kept and dropped.
+    """
+    n = _check_count(n, "n", 1)
+    chunk = _check_count(chunk, "chunk", 1)
+    augment = _check_count(augment, "augment", 0)
+    noise = _check_noise(pose_noise)
+    p_max = _check_fraction(p_max, "p_max")
+    if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
+        raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
+    rng = np.random.default_rng(seed)
+    q_home = home(robot, seed=seed)
+    parts, dropped, failed = [], 0, 0
+    bar, task = _progress(progress, f"data set {robot.name}", n)
+    with bar:
+        for start in range(0, n, chunk):
+            m = min(chunk, n - start)
+            T = robot.fk(robot.random_q(m, seed=rng.integers(2**63)))
+            qc = robot.random_q(m, seed=rng.integers(2**63))
+            res = robot.ik(T, q_home, restarts=0, method="numerical")
+            ok = np.asarray(res.success)
+            failed += int((~ok).sum())
+            q = res.q[ok]
+            # The pose of the answer itself (within 1e-6 of the drawn one).
+            parts.append(
+                _finish(
+                    robot,
+                    robot.fk(q),
+                    qc[ok],
+                    q,
+                    pose_noise=noise,
+                    augment=augment,
+                    jitter=jitter,
+                    p_max=p_max,
+                    rng=rng,
+                )
+            )
+            dropped += parts[-1][3]
+            bar.advance(task, m)
+    T, qc, q = (np.concatenate([p[i] for p in parts]) for i in range(3))
+    info = {
+        "source": "monte-carlo",
+        "samples": n,
+        "kept": len(q),
+        "dropped_p": dropped,
+        "dropped_unsolved": failed,
+        "home": q_home.tolist(),
+        "augment": augment,
+        "jitter": jitter,
+        "pose_noise": None if noise is None else list(noise),
+        "p_max": p_max,
+        "seed": seed,
+    }
+    data = Dataset(T, qc, q, robot.name, info)
+    if out is not None:
+        data.save(out)
+    return data
+
+
+def _read_log(path, robot) -> np.ndarray:
+    # A header names the columns: q_<joint> (dharm's trajectory CSV) or <joint>; without
+    # a header the file holds exactly n columns, one per joint.
+    p = Path(path)
+    try:
+        first = p.read_text(encoding="utf-8").splitlines()[:1]
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: expected a readable CSV file of joint values, got {exc}") from None
+    tokens = [t.strip() for t in first[0].split(",")] if first else []
+    try:
+        [float(t) for t in tokens]
+        header = None
+    except ValueError:
+        header = tokens
+    try:
+        data = np.loadtxt(p, delimiter=",", skiprows=0 if header is None else 1, ndmin=2)
+    except ValueError as exc:
+        raise InputError(f"{p}: expected numbers in every row, got {exc}") from None
+    if header is None:
+        if data.shape[1] != robot.n:
+            raise InputError(
+                f"{p}: expected {robot.n} columns (one per joint of {robot.name}) or a header naming them, "
+                f"got {data.shape[1]} columns"
+            )
+        return data
+    cols = []
+    for j in robot.joint_names:
+        for name in (f"q_{j}", j):
+            if name in header:
+                cols.append(header.index(name))
+                break
+        else:
+            raise InputError(f"{p}: expected a column q_{j} or {j} in the header, got {header}")
+    return data[:, cols]
+
+
+def from_log(
+    path,
+    robot,
+    *,
+    lag: int = 10,
+    window: int = 11,
+    polyorder: int = 3,
+    seed: int = 0,
+    pose_noise: tuple[float, float] | None = None,
+    augment: int = 0,
+    jitter: float = SEED_JITTER,
+    p_max: float = P_MAX,
+    out=None,
+) -> Dataset:
+    """Return a data set from a recorded joint trajectory (CSV), for fine-tuning.
+
+    The columns are smoothed by a Savitzky–Golay filter (scipy, `window` samples,
+    polynomial order `polyorder`); sample k's answer is the smoothed q_k, its target
+    fk(q_k), its current configuration the smoothed q_{k − lag} (where the arm was
+    `lag` samples earlier). Samples outside the limits or past `p_max` are dropped;
+    `pose_noise`, `augment` and `jitter` as in `make_dataset`.
+    """
+    from scipy.signal import savgol_filter
+
+    lag = _check_count(lag, "lag", 1)
+    window = _check_count(window, "window", 3)
+    polyorder = _check_count(polyorder, "polyorder", 0)
+    if window % 2 == 0 or polyorder >= window:
+        raise InputError(
+            f"window, polyorder: expected an odd window above the order, got {window}, {polyorder}"
+        )
+    noise = _check_noise(pose_noise)
+    p_max = _check_fraction(p_max, "p_max")
+    raw = _read_log(path, robot)
+    if not np.isfinite(raw).all():
+        r = int(np.argwhere(~np.isfinite(raw))[0, 0])
+        raise InputError(
+            f"{path}: row {r + 1}: expected finite joint values, got {raw[r].tolist()}"
+        )
+    if len(raw) < max(window, lag + 1):
+        raise InputError(
+            f"{path}: expected at least {max(window, lag + 1)} rows (window {window}, lag {lag}), got {len(raw)}"
+        )
+    q_all = savgol_filter(raw, window, polyorder, axis=0)
+    q, qc = q_all[lag:], q_all[:-lag]
+    inside = robot.within_limits(q) & robot.within_limits(qc)
+    q, qc = q[inside], qc[inside]
+    rng = np.random.default_rng(seed)
+    T, qc, q, dropped = _finish(
+        robot,
+        robot.fk(q),
+        qc,
+        q,
+        pose_noise=noise,
+        augment=augment,
+        jitter=jitter,
+        p_max=p_max,
+        rng=rng,
+    )
+    info = {
+        "source": str(path),
+        "rows": len(raw),
+        "kept": len(q),
+        "outside_limits": int((~inside).sum()),
+        "dropped_p": dropped,
+        "lag": lag,
+        "window": window,
+        "polyorder": polyorder,
+        "augment": augment,
+        "pose_noise": None if noise is None else list(noise),
+        "p_max": p_max,
+    }
+    data = Dataset(T, qc, q, robot.name, info)
+    if out is not None:
+        data.save(out)
+    return data

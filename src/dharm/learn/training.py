@@ -1,0 +1,306 @@
+"""Training the learned IK network on CPU (torch): MSE plus a parallel-index penalty.
+
+loss = mean |q_pred − q|² [rad²] + p_weight · mean(max(0, P(q_pred) − p_threshold)²),
+P computed by the differentiable FK of `dharm.learn.torch_kinematics`. Adam, a fixed
+seed, the learning rate halved when the validation loss stalls, early stopping on a
+validation split; the best epoch's weights are kept and exported to a `LearnedIK`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from dharm.errors import InputError
+from dharm.learn.dataset import Dataset
+from dharm.learn.model import LearnedIK, input_scaling
+
+#: Hidden layer widths (see the README's "Learned IK warm start" for the measurements).
+HIDDEN = (128, 64)
+#: Most passes over the data by default (the default set trains in minutes on 2 cores).
+EPOCHS = 50
+#: Samples drawn by default (`dharm learn`, the benchmark).
+DEFAULT_SAMPLES = 100_000
+#: The seed article's penalty weight and threshold on P.
+P_WEIGHT = 0.1
+P_THRESHOLD = 0.95
+#: Weight of the proposal's pose error in the loss (see `train`).
+POSE_WEIGHT = 1.0
+
+
+def _check_hidden(hidden) -> tuple[int, ...]:
+    try:
+        widths = tuple(int(h) for h in hidden)
+    except (TypeError, ValueError):
+        widths = ()
+    if (
+        not widths
+        or any(h < 1 for h in widths)
+        or any(isinstance(h, bool) or float(h) != int(h) for h in hidden)
+    ):
+        raise InputError(f"hidden: expected one or more positive layer widths, got {hidden!r}")
+    return widths
+
+
+def _check_number(value, name: str, lo: float, *, integer: bool = False, inclusive: bool = True):
+    ok = not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating))
+    ok = ok and math.isfinite(value) and (value >= lo if inclusive else value > lo)
+    if ok and integer:
+        ok = float(value) == int(value)
+    if not ok:
+        kind = "an integer" if integer else "a number"
+        raise InputError(f"{name}: expected {kind} {'≥' if inclusive else '>'} {lo}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def train(
+    robot,
+    data: Dataset,
+    *,
+    hidden=HIDDEN,
+    epochs: int = EPOCHS,
+    batch_size: int = 512,
+    lr: float = 2e-3,
+    p_weight: float = P_WEIGHT,
+    pose_weight: float = POSE_WEIGHT,
+    p_threshold: float = P_THRESHOLD,
+    val_fraction: float = 0.1,
+    patience: int = 8,
+    seed: int = 0,
+    time_limit: float | None = None,
+    progress: bool = False,
+) -> LearnedIK:
+    """Return a LearnedIK trained on `data` for `robot` (torch, CPU).
+
+    `hidden`: widths of the ReLU layers; `epochs`: the most passes over the training
+    split; `patience`: epochs without a better validation loss before stopping;
+    `time_limit` [s]: stop after the epoch that passes it. `p_weight` = 0 trains
+    without the parallel-index penalty. Raises InputError on bad options or a data set
+    made for another arm.
+    """
+    import torch
+
+    if not isinstance(data, Dataset):
+        raise InputError(f"data: expected a dharm.learn.Dataset, got {type(data).__name__}")
+    if data.robot_name != robot.name or data.q.shape[1:] != (robot.n,):
+        raise InputError(
+            f"data: expected samples for {robot.name} ({robot.n} joints), got {data.robot_name} {data.q.shape}"
+        )
+    widths = _check_hidden(hidden)
+    epochs = _check_number(epochs, "epochs", 1, integer=True)
+    batch_size = _check_number(batch_size, "batch_size", 1, integer=True)
+    patience = _check_number(patience, "patience", 1, integer=True)
+    lr = _check_number(lr, "lr", 0, inclusive=False)
+    p_weight = _check_number(p_weight, "p_weight", 0)
+    pose_weight = _check_number(pose_weight, "pose_weight", 0)
+    p_threshold = _check_number(p_threshold, "p_threshold", 0)
+    val_fraction = _check_number(val_fraction, "val_fraction", 0, inclusive=False)
+    if time_limit is not None:
+        time_limit = _check_number(time_limit, "time_limit", 0, inclusive=False)
+    n_val = int(round(len(data) * val_fraction))
+    if not 0 < n_val < len(data):
+        raise InputError(
+            f"val_fraction: expected a split with samples on both sides of {len(data)}, got {val_fraction}"
+        )
+
+    threads = torch.get_num_threads()
+    # One thread: these tensors are small, and on a shared machine a second torch thread
+    # waiting for a busy core made each step 25 times slower (measured).
+    torch.set_num_threads(1)
+    try:
+        return _fit(
+            torch,
+            robot,
+            data,
+            widths,
+            epochs,
+            batch_size,
+            lr,
+            p_weight,
+            p_threshold,
+            n_val,
+            patience,
+            seed,
+            time_limit,
+            progress,
+            pose_weight,
+        )
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _fit(
+    torch,
+    robot,
+    data,
+    widths,
+    epochs,
+    batch_size,
+    lr,
+    p_weight,
+    p_threshold,
+    n_val,
+    patience,
+    seed,
+    time_limit,
+    progress,
+    pose_weight,
+) -> LearnedIK:
+    from dharm.kernels.mlp import features_batch
+    from dharm.learn.torch_kinematics import TorchChain
+    from dharm.singularity.figures import watched_pairs
+
+    t0 = time.perf_counter()
+    torch.manual_seed(seed)
+    norm = input_scaling(robot)
+    X = features_batch(norm, np.ascontiguousarray(data.T), np.ascontiguousarray(data.q_current))
+    order = np.random.default_rng(seed).permutation(len(data))
+    val, fit = order[:n_val], order[n_val:]
+    f32 = torch.float32
+    X_t = torch.as_tensor(X, dtype=f32)
+    q_t = torch.as_tensor(data.q, dtype=f32)
+    mid = torch.as_tensor(norm[4 : 4 + robot.n], dtype=f32)
+    half = torch.as_tensor(norm[4 + robot.n :], dtype=f32)
+    chain = TorchChain(robot, watched_pairs(robot), dtype=f32)
+
+    layers, width = [], X.shape[1]
+    for h in widths:
+        layers += [torch.nn.Linear(width, h, dtype=f32), torch.nn.ReLU()]
+        width = h
+    last = torch.nn.Linear(width, robot.n, dtype=f32)
+    torch.nn.init.zeros_(last.weight)  # start at the middle of the limits
+    torch.nn.init.zeros_(last.bias)
+    net = torch.nn.Sequential(*layers, last)
+    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    sched = torch.optim.lr_scheduler.ReduceLROnPlateau(
+        opt, factor=0.5, patience=max(1, patience // 4)
+    )
+
+    T_t = torch.as_tensor(data.T[:, :3, :], dtype=f32)
+    reach = float(robot.reach)
+
+    def losses(idx):
+        q_pred = mid + half * net(X_t[idx])
+        mse = ((q_pred - q_t[idx]) ** 2).mean()
+        loss = mse
+        if pose_weight > 0:
+            # Pose error of the proposal: (|Δp| / reach)² + ½‖ΔR‖²_F (≈ angle² when small).
+            T_pred, Z = chain.fk(q_pred)
+            d = T_pred[:, :3, :] - T_t[idx]
+            pose = (d[:, :, 3] ** 2).sum(1) / reach**2 + 0.5 * (d[:, :, :3] ** 2).sum((1, 2))
+            loss = loss + pose_weight * pose.mean()
+        else:
+            Z = chain.axes(q_pred)
+        if p_weight == 0:
+            return loss, mse, torch.zeros(())
+        excess = torch.relu(chain.parallel_index(q_pred, Z) - p_threshold)
+        pen = (excess**2).mean()
+        return loss + p_weight * pen, mse, pen
+
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    bar = Progress(
+        f"[bold]train {robot.name}",
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        TextColumn("{task.fields[status]}"),
+        disable=not progress,
+    )
+    task = bar.add_task("train", total=epochs, status="")
+    best = (math.inf, None, 0, 0.0, 0.0)
+    stop, rng, ran = "epochs", np.random.default_rng(seed + 1), 0
+    val_t = torch.as_tensor(val)
+    with bar:
+        for epoch in range(epochs):
+            net.train()
+            perm = torch.as_tensor(rng.permutation(fit))
+            for s in range(0, len(perm), batch_size):
+                loss, _, _ = losses(perm[s : s + batch_size])
+                opt.zero_grad()
+                loss.backward()
+                opt.step()
+            net.eval()
+            with torch.no_grad():
+                v, v_mse, v_pen = (float(x) for x in losses(val_t))
+            sched.step(v)
+            ran = epoch + 1
+            if v < best[0]:
+                state = {k: t.detach().clone() for k, t in net.state_dict().items()}
+                best = (v, state, ran, v_mse, v_pen)
+            bar.update(task, advance=1, status=f"val mse {v_mse:.2e} [rad²]  P pen {v_pen:.1e}")
+            if ran - best[2] >= patience:
+                stop = "early stopping"
+                break
+            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+                stop = "time limit"
+                break
+    net.load_state_dict(best[1])
+    params = np.concatenate(
+        [
+            np.concatenate(
+                [m.weight.detach().double().numpy().ravel(), m.bias.detach().double().numpy()]
+            )
+            for m in net
+            if isinstance(m, torch.nn.Linear)
+        ]
+    )
+    info = {
+        "samples": len(data),
+        "validation": int(n_val),
+        "hidden": list(widths),
+        "epochs": ran,
+        "best_epoch": best[2],
+        "stopped_by": stop,
+        "val_loss": best[0],
+        "val_mse": best[3],
+        "val_penalty": best[4],
+        "p_weight": p_weight,
+        "pose_weight": pose_weight,
+        "p_threshold": p_threshold,
+        "lr": lr,
+        "batch_size": batch_size,
+        "seed": seed,
+        "seconds": time.perf_counter() - t0,
+        "torch_threads": 1,
+        "data": data.info,
+    }
+    return LearnedIK(
+        robot_name=robot.name,
+        F=robot.F,
+        joint_types=robot.joint_types,
+        qlim=robot.qlim,
+        params=params,
+        dims=np.array([X.shape[1], *widths, robot.n]),
+        norm=norm,
+        info=info,
+    )
+
+
+def torch_forward(model: LearnedIK, T, q_current) -> np.ndarray:
+    """Return the proposal computed by torch (float64) from the exported weights (N, n).
+
+    The reference the compiled forward pass is tested against.
+    """
+    import torch
+
+    from dharm.kernels.mlp import features_batch
+
+    X = torch.as_tensor(features_batch(model.norm, T, q_current))
+    k, a = 0, X
+    dims = model.dims
+    for i in range(len(dims) - 1):
+        W = torch.as_tensor(model.params[k : k + dims[i] * dims[i + 1]]).reshape(
+            dims[i + 1], dims[i]
+        )
+        k += dims[i] * dims[i + 1]
+        b = torch.as_tensor(model.params[k : k + dims[i + 1]])
+        k += dims[i + 1]
+        a = torch.nn.functional.linear(a, W, b)
+        if i < len(dims) - 2:
+            a = torch.relu(a)
+    mid = torch.as_tensor(model.norm[4 : 4 + model.n])
+    half = torch.as_tensor(model.norm[4 + model.n :])
+    return (mid + half * a).numpy()
