@@ -15,10 +15,17 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Finding:
-    """One thing worth a look in a model: where it is and what looks wrong."""
+    """One thing worth a look in a model: where it is and what looks wrong.
+
+    blocking: whether the finding casts doubt on the model's kinematics (a unit slip, a
+    sign, a scale jump: a path check is not certified safe over it unless the task
+    accepts it) or only notes something legal and common (a joint range wider than a
+    full turn).
+    """
 
     where: str
     message: str
+    blocking: bool = True
 
     def __str__(self) -> str:
         return f"{self.where}: {self.message}"
@@ -43,6 +50,7 @@ def check_robot(robot) -> list[Finding]:
                 Finding(
                     f"joint {name} limits",
                     f"span {math.degrees(span[i]):.0f}° is wider than a full turn",
+                    blocking=False,
                 )
             )
         if span[i] == 0:

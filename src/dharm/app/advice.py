@@ -170,9 +170,10 @@ def advise(task, judgement, trajectory, screen_report, replan_result) -> tuple[A
                 f"segments at least {math.ceil(k * 100) / 100:g}× longer (lower speed:)",
             )
         )
-    if "path_deviation" in failing:
+    replanned = replan_result is not None and replan_result.strategy != "none"
+    if "path_deviation" in failing and replanned:
         c = failing["path_deviation"]
-        strategy = replan_result.strategy if replan_result is not None else "none"
+        strategy = replan_result.strategy
         out.append(
             Advice(
                 "tolerance",
@@ -186,7 +187,7 @@ def advise(task, judgement, trajectory, screen_report, replan_result) -> tuple[A
             Advice(
                 "model",
                 "fix the model before trusting any check of it: "
-                + "; ".join(str(f) for f in robot.check())
+                + "; ".join(str(f) for f in robot.check() if getattr(f, "blocking", True))
                 + " (or `accept: {findings: true}` if they are intended)",
             )
         )

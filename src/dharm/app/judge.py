@@ -3,7 +3,8 @@
 Every criterion is a figure of the joint trajectory that would be executed, with its
 limit: peak joint speed ratio, joint position limits, completion, position and rotation
 tracking error, deviation of the executed tool path from the task's path, time in the
-critical zone, and the model's own findings (`Robot.check`). The verdict:
+critical zone, and the model's own findings (`Robot.check`; a finding with ``blocking=False``, such as
+a joint range wider than a full turn, is listed but does not count). The verdict:
 
 - ``"safe"``: every criterion holds;
 - ``"needs_guard"``: the speeds and errors hold, but the trajectory spends more time in
@@ -188,7 +189,9 @@ def judge(
     ratio = traj.peak_speed_ratio if finite else math.inf
     pos = traj.peak_pos_error if finite else math.inf
     rot = traj.peak_rot_error if finite else math.inf
-    n_find = len(findings)
+    blocking = [f for f in findings if getattr(f, "blocking", True)]
+    notes = [f for f in findings if not getattr(f, "blocking", True)]
+    n_find = len(blocking)
 
     def le(a, b):
         return bool(a <= b)  # NaN and inf fail
@@ -264,7 +267,12 @@ def judge(
                 f"{n_find} model findings"
                 + (" (accepted by the task)" if n_find and acc.findings else "")
             )
-            + ("" if not n_find else ": " + "; ".join(str(f) for f in findings)),
+            + ("" if not n_find else ": " + "; ".join(str(f) for f in blocking))
+            + (
+                ""
+                if not notes
+                else f" (and {len(notes)} notes: " + "; ".join(str(f) for f in notes) + ")"
+            ),
         ),
     ]
     accepted = []

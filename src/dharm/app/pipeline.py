@@ -110,7 +110,10 @@ class CheckResult:
                 "max_rot_error": t.tolerances.max_rot_error,
                 "max_deviation": t.tolerances.max_deviation,
             },
-            "model_findings": [str(f) for f in self.findings],
+            "model_findings": [
+                {"text": str(f), "blocking": bool(getattr(f, "blocking", True))}
+                for f in self.findings
+            ],
             "advice": [a.to_dict() for a in self.advice],
             "screen": self.screen.summary(),
             "replan": None

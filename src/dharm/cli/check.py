@@ -119,6 +119,9 @@ def _print_check(result, files) -> None:
         f"  (warning or worse: {j.warning_seconds:.3f} s | pinv {b['warning_seconds']:.3f} s)"
     )
     print(f"  {tr.reason}")
+    notes = [str(f) for f in result.findings if not getattr(f, "blocking", True)]
+    if notes:
+        print("model notes (not blocking): " + "; ".join(notes))
     if j.accepted:
         print("accepted by the task: " + "; ".join(j.accepted))
     verdict = {"safe": "SAFE", "needs_guard": "NEEDS GUARD", "unsafe": "UNSAFE"}[j.verdict]
