@@ -45,7 +45,10 @@ SPEED_SHARE = 0.5
 #: Default cap of the gradient step [rad per unit of slope] when following a path.
 GRADIENT_GAIN = 0.1
 
-_EPS = 1e-9  # regularises 1 − c² in the barrier and J Jᵀ in the projector
+_EPS = 1e-9  # regularises 1 − c² in the barrier and J Jᵀ in the manipulability
+# Ridge of the projector's J Jᵀ, relative to its trace: singular values below about
+# 3e-7·‖J‖ count as zero, and the projection is exact to rounding above that.
+_RIDGE = 1e-13
 
 
 @njit(cache=True, inline="always")
@@ -116,8 +119,8 @@ def worst_pair(J, types, pairs):
 
 
 @njit(cache=True)
-def _gram_solve(J, blocked, b, y, M):
-    # y = (J_f J_fᵀ + ε·tr I)⁻¹ b, J_f = J without the blocked columns; M (6, 6) scratch.
+def _gram_solve(J, blocked, b, y, M, ridge):
+    # y = (J_f J_fᵀ + ridge·tr I)⁻¹ b, J_f = J without the blocked columns; M (6, 6) scratch.
     n = J.shape[1]
     tr = 0.0
     for r in range(6):
@@ -130,7 +133,7 @@ def _gram_solve(J, blocked, b, y, M):
             M[c, r] = s
         tr += M[r, r]
     for r in range(6):
-        M[r, r] += _EPS * tr + 1e-300
+        M[r, r] += ridge * tr + 1e-300
     return _cholesky_solve(M, b, 6, y)
 
 
@@ -151,7 +154,7 @@ def manipulability_gradient(J, types, grad, M):
     for c in range(n):
         for r in range(6):
             b[r] = J[r, c]
-        if not _gram_solve(J, none, b, y, M):
+        if not _gram_solve(J, none, b, y, M, _EPS):
             grad[:] = 0.0
             return
         for r in range(6):
@@ -195,7 +198,7 @@ def project(J, blocked, z, M):
         for c in range(n):
             s += J[r, c] * z[c]
         b[r] = s
-    if not _gram_solve(J, blocked, b, y, M):
+    if not _gram_solve(J, blocked, b, y, M, _RIDGE):
         z[:] = 0.0
         return False
     for c in range(n):

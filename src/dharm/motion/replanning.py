@@ -18,8 +18,6 @@ from dharm.se3 import pose_error
 from dharm.singularity.figures import Thresholds
 
 STRATEGIES = ("nullspace", "offset", "detour")
-#: Share of each joint's speed limit the self-motion may use.
-SELF_MOTION_SPEED = 0.5
 #: A candidate whose tool stays this close to the original path [m] keeps the path.
 ON_PATH = 1e-6
 
@@ -185,12 +183,12 @@ def replan(
 
 
 def _nullspace(robot, path, q0, th) -> Candidate:
-    from dharm.kernels.nullspace import GRADIENT_GAIN, P_ON, nullspace_path
+    from dharm.kernels.nullspace import GRADIENT_GAIN, P_ON, SPEED_SHARE, nullspace_path
     from dharm.singularity.figures import watched_pairs
 
     q0 = robot.check_q(q0, name="q0")
     pairs = watched_pairs(robot)
-    step_max = SELF_MOTION_SPEED * robot.qd_max * path.dt
+    step_max = SPEED_SHARE * robot.qd_max * path.dt  # the tracker's self-motion budget
     Q, st = nullspace_path(
         robot.F,
         robot._types,

@@ -175,8 +175,10 @@ def joint_gradient(
     down = _score(measures(robot, q - steps, joints=joints), measure)
     g = (up - down) / (2 * eps)
     if nullspace:
-        J = robot.jacobian(q)
-        g = g - np.linalg.pinv(J) @ (J @ g)
+        from dharm.kernels.nullspace import project  # the one null-space projector
+
+        g = np.ascontiguousarray(g, dtype=np.float64)
+        project(robot.jacobian(q), np.zeros(robot.n, dtype=np.bool_), g, np.empty((6, 6)))
     norm = np.linalg.norm(g)
     return g / norm if norm > 0 else g
 
