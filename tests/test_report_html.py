@@ -23,13 +23,13 @@ class _Refs(HTMLParser):
 
 @pytest.fixture(scope="module")
 def written(tmp_path_factory):
-    """The built-in insertion at a 10 ms servo period (fast), checked and written out."""
+    """The built-in transfer (replanned, with a baseline) at a 5 ms servo period, written out."""
     from dharm.app.pipeline import run_check
     from dharm.app.report import write_outputs
     from dharm.app.task import builtin_task_path, task_from_dict
 
-    data = yaml.safe_load(builtin_task_path().read_text())
-    data["servo_period"] = 0.01
+    data = yaml.safe_load(builtin_task_path("iiwa14_transfer").read_text())
+    data["servo_period"] = 0.005
     result = run_check(task_from_dict(data, where="test"))
     out = tmp_path_factory.mktemp("check")
     files = write_outputs(result, out)
@@ -47,8 +47,12 @@ def test_report_is_one_self_contained_file(written):
     assert all(not r.startswith(("http", "//")) for r in parser.refs)
     assert "<script src" not in text and "<link" not in text
     assert "Plotly.newPlot" in text and result.task.name in text
+    assert f'<header class="{result.verdict}">' in text
+    for c in result.criteria:  # the verdict and every criterion it rests on
+        assert f"<td>{c.name}</td>" in text
+    assert "baseline (pinv" in text and result.replan is not None
     for part in ("Verdict and criteria", "Singularity figures", "Joint speeds", "Plans compared",
-                 "advice"):  # fmt: skip
+                 "Advice"):  # fmt: skip
         assert part in text
 
 

@@ -33,6 +33,8 @@ def _runs(result):
         out.append(
             (f"replanned ({rp.strategy})", rp.report.t, rp.report.measures, "#8e24aa", "dash")
         )
+    b = result.baseline
+    out.append((f"baseline ({b.controller}, original plan)", b.t, b, "#ef6c00", "dashdot"))
     traj = result.trajectory
     out.append((f"executed ({traj.controller})", traj.t, traj, "#1565c0", "solid"))
     return out
@@ -104,6 +106,9 @@ def _plans_figure(result):
     rp = result.replan
     if rp is not None and rp.improved:
         bars.append((f"replanned ({rp.strategy})", rp.report.speed_ratio, "#8e24aa"))
+    base = result.baseline
+    if np.isfinite(base.qd).all():
+        bars.append((f"baseline ({base.controller})", base.speed_ratio.max(axis=0), "#ef6c00"))
     bars.append(("executed", result.trajectory.speed_ratio.max(axis=0), "#1565c0"))
     fig = go.Figure([go.Bar(x=names, y=np.asarray(v, float).tolist(), name=label,
                             marker_color=c) for label, v, c in bars])  # fmt: skip
@@ -128,27 +133,43 @@ def rows_cell(c) -> str:
     return f"<td>{html.escape(str(c))}</td>"
 
 
+_WORDS = {"safe": "SAFE", "needs_guard": "NEEDS THE GUARD", "unsafe": "UNSAFE"}
+
+
+def _value(c) -> str:
+    if isinstance(c.value, bool) or isinstance(c.value, (int, np.integer)):
+        return str(c.value)
+    return f"{c.value:.4g}"
+
+
 def _verdict_html(result) -> tuple[str, str]:
-    word = "safe" if result.safe else "unsafe"
+    verdict = result.verdict
     why = "; ".join(result.problems) or "every criterion holds"
     t = result.task
     head = (
-        f'<header class="{word}"><h1>{html.escape(t.name)}: {word.upper().replace("_", " ")}</h1>'
+        f'<header class="{verdict}"><h1>{html.escape(t.name)}: {_WORDS.get(verdict, verdict)}</h1>'
         f"<p>{html.escape(t.robot.name)}, {len(t.path)} path samples over "
         f"{t.path.duration:.3f} s, {html.escape(t.controller)} controller — {html.escape(why)}</p>"
         "</header>"
     )
-    tr = result.trajectory
-    rows = [
-        ("completed the path", "yes" if tr.completed else "no", "yes", tr.completed),
-        ("peak joint speed / limit", tr.peak_speed_ratio, 1.0, tr.speed_violations == 0),
-        ("samples outside the joint limits", tr.limit_violations, 0, tr.limit_violations == 0),
-        ("position error [mm]", tr.peak_pos_error * 1e3, "", True),
-        ("rotation error [rad]", tr.peak_rot_error, "", True),
-        ("smallest σ_min", tr.min_sigma, "", True),
-    ]
-    table = _table(rows, ("criterion", "value", "limit", "ok"))
-    return head, f"<section><h2>Verdict and criteria</h2>{table}</section>"
+    rows = "".join(
+        f"<tr><td>{html.escape(c.name)}</td><td>{_value(c)}</td>"
+        f"<td>{html.escape(str(c.limit))}</td><td>{html.escape(c.unit)}</td>"
+        f'<td class="{"ok" if c.ok else "fail"}">{"holds" if c.ok else "fails"}</td>'
+        f"<td>{html.escape(c.text)}</td></tr>"
+        for c in result.criteria
+    )
+    table = (
+        "<table><tr><th>criterion</th><th>value</th><th>limit</th><th>unit</th><th></th>"
+        f"<th>meaning</th></tr>{rows}</table>"
+    )
+    j = result.judgement
+    notes = [f"time at warning or worse {j.warning_seconds:.3f} s, critical {j.critical_seconds:.3f} s"
+             + ("; the guard acted in the critical zone" if j.guard_acted else "")]  # fmt: skip
+    notes += [f"accepted: {a}" for a in j.accepted]
+    notes += [f"model finding: {f}" for f in result.findings]
+    lis = "".join(f"<li>{html.escape(n)}</li>" for n in notes)
+    return head, f"<section><h2>Verdict and criteria</h2>{table}<ul>{lis}</ul></section>"
 
 
 def _advice_html(result) -> str:
@@ -167,14 +188,34 @@ def _advice_html(result) -> str:
     rp = result.replan
     if rp is not None:
         items.append(f"replanning: {rp.message}")
+    b = result.baseline_summary()
+    items.append(
+        f"baseline ({b['controller']} on the original plan): peak joint speed "
+        f"{b['peak_speed_ratio']:.3g}× the limit, {b['critical_seconds']:.3f} s critical; {b['reason']}"
+    )
     lis = "".join(f"<li>{html.escape(i)}</li>" for i in items)
+    advice = (
+        "".join(
+            f"<li><b>{html.escape(a.kind)}</b>: {html.escape(a.text)}"
+            + (
+                ""
+                if a.confirmed is None
+                else f" ({'confirmed' if a.confirmed else 'not confirmed'} by a screen)"
+            )
+            + "</li>"
+            for a in result.advice
+        )
+        or "<li>none needed: the verdict is safe</li>"
+    )
     cand = ""
     if rp is not None and rp.candidates:
         rows = [(c.strategy, c.detail, c.deviation * 1e3, c.report.verdict) for c in rp.candidates]
         cand = "<h2>Replanning candidates</h2>" + _table(
             rows, ("strategy", "detail", "deviation [mm]", "screen")
         )
-    return f"<section><h2>Findings and advice</h2><ul>{lis}</ul>{cand}</section>"
+    return (
+        f"<section><h2>Advice</h2><ul>{advice}</ul><h2>Findings</h2><ul>{lis}</ul>{cand}</section>"
+    )
 
 
 def report_html(result) -> str:
