@@ -26,6 +26,8 @@ def user_folder(tmp_path, monkeypatch):
     share = pathlib.Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share"
     urdf = share / "example-robot-data/robots/panda_description/urdf/panda.urdf"
     shutil.copy(urdf, tmp_path / "panda.urdf")
+    ur5 = share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    shutil.copy(ur5, tmp_path / "ur5_robot.urdf")
     monkeypatch.chdir(tmp_path)
     matplotlib.use("Agg")
     return tmp_path
