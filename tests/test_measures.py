@@ -507,7 +507,7 @@ def test_plot_slices_draws_every_kind_of_map(wrist_map):
     assert ax1.get_yscale() == "log" and len(ax1.lines) == 1  # no condition thresholds by default
     m3 = scan(lwr4(), {"J2": (-1, 1, 12), "J4": (-1, 1, 10), "J6": (-1, 1, 6)})
     axs = plot_slices(m3, at=[-1.0, 0.0, 1.0])
-    assert len(axs) == 3 and axs[1].get_title().startswith("J6 = ")
+    assert len(axs) == 3 and "J6 = " in axs[1].get_title()
     with pytest.raises(dharm.InputError):
         plot_slices(m3, measure="volume")
     with pytest.raises(dharm.InputError):

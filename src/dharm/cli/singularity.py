@@ -67,6 +67,9 @@ def map_command(
     res: int = typer.Option(50, "--res", min=1, help="Grid points per joint."),
     out: str = typer.Option(None, "--out", help="Write the map to this .npz file."),
     png: str = typer.Option(None, "--png", help="Plot the map (slices) to this PNG."),
+    html: str = typer.Option(
+        None, "--html", help="Write a page with the critical region in 3-D (three joints)."
+    ),
     at: str = typer.Option(
         None,
         "--at",
@@ -79,8 +82,9 @@ def map_command(
 ) -> None:
     """Scan the singularity measures over a grid of joints (each over its limits).
 
-    Writes what is asked for: the map with --out, a picture with --png (either alone
-    is enough); with neither, prints the summary only.
+    Writes what is asked for: the map with --out, a picture with --png, a page with the
+    critical region in 3-D with --html (any one alone is enough); with none, prints the
+    summary only.
     """
 
     from dharm.errors import InputError
@@ -99,7 +103,7 @@ def map_command(
         for j in names:  # scanned joints take the grid's values, whatever --at says
             raw[r.joint_index(j)] = 0.0
         fixed = joint_values(r, raw, deg, option="--at")
-    for target in (out, png):
+    for target in (out, png, html):
         if target is not None:
             from pathlib import Path
 
@@ -128,8 +132,12 @@ def map_command(
     if png is not None:
         _plot_map(smap, png)
         print(f"wrote {png}")
-    if out is None and png is None:
-        print("(nothing written: add --out MAP.npz and/or --png MAP.png)")
+    if html is not None:
+        from dharm.viz.map_html import write_map_html
+
+        print(f"wrote {write_map_html(smap, html)}")
+    if out is None and png is None and html is None:
+        print("(nothing written: add --out MAP.npz, --png MAP.png and/or --html MAP.html)")
 
 
 def _plot_map(smap, png) -> None:

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from dharm.errors import InputError
+from dharm.errors import InputError, SingularityWarning
 
 __all__ = ["plot_slices"]
 
@@ -27,6 +29,28 @@ def _threshold_levels(smap, measure) -> list[float]:
     if measure == "condition":
         return [c for c in (th.condition_warning, th.condition_critical) if c is not None]
     return []
+
+
+def _held(smap, values: dict) -> str:
+    """'J6 = 1.1 rad; fixed [rad, m]: J1 = 0, …': the joints a picture holds, with units."""
+    units = dict(zip(smap.joints, smap.units, strict=True))
+    sliced = [f"{name} = {values[name]:.3g} {units[name]}" for name in values]
+    fixed = [
+        f"{name} = {smap.fixed[i]:.3g}"
+        for i, name in enumerate(smap.joint_names)
+        if name not in smap.joints
+    ]
+    text = ", ".join(sliced)
+    if fixed:
+        text += ("; " if text else "") + "fixed [rad, m]: " + ", ".join(fixed)
+    return text
+
+
+def _mark_critical(a, x, y, mask) -> None:
+    # Hatch the critical points and outline them in red (the state, not only the measure).
+    if mask.any() and not mask.all():
+        a.contourf(x, y, mask.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"])
+        a.contour(x, y, mask.astype(float), levels=[0.5], colors="#d7263d", linewidths=1.4)
 
 
 def _nearest(axis, value, joint) -> int:
@@ -61,6 +85,12 @@ def plot_slices(
     where the condition number is infinite are left blank. `style` goes to
     ``pcolormesh`` (image) or ``plot`` (curve).
 
+    Every picture names its joints with units, and its title says which joints are held
+    at which values. The critical region (the map's state, any figure past its critical
+    threshold) is hatched and outlined in red. When every point of a picture is critical
+    the panel says so and a `SingularityWarning` is issued: the fixed joints make the arm
+    singular whatever the scanned ones do, so the picture shows nothing about them.
+
     ax: an Axes for a single panel, a sequence of Axes (one per value of `at`), or None
     for a new figure. Returns: the Axes, or a list of Axes for several panels.
     """
@@ -83,11 +113,17 @@ def plot_slices(
         ax.plot(x, np.where(np.isfinite(data), data, np.nan), **style)
         for level in levels:
             ax.axhline(level, color="0.3", linestyle="--", linewidth=0.8)
+        critical = smap.critical_region()
+        if critical.any():
+            ax.fill_between(x, 0, 1, where=critical, transform=ax.get_xaxis_transform(),
+                            color="#d7263d", alpha=0.15, label="critical", step="mid")  # fmt: skip
+            ax.legend(loc="best", fontsize=8)
         if measure == "condition":
             ax.set_yscale("log")
         ax.set_xlabel(f"{joints[0]} [{units[joints[0]]}]")
         ax.set_ylabel(label)
-        ax.set_title(smap.robot)
+        ax.set_title(f"{smap.robot}: {label} over {joints[0]}\n{_held(smap, {})}", fontsize=9)
+        _whole_slice(ax, smap, critical, {})
         return ax
 
     if along is None:
@@ -133,6 +169,7 @@ def plot_slices(
         style.setdefault("vmax", float(finite.max()) if finite.size else 1.0)
     style.setdefault("shading", "nearest")
     xj, yj = image
+    critical_map = smap.critical_region()
     for a, k in zip(axs, panels, strict=True):
         sel = []
         for j in joints:
@@ -143,17 +180,40 @@ def plot_slices(
             else:
                 sel.append(index[j])
         Z = data[tuple(sel)]
+        crit = critical_map[tuple(sel)]
         if joints.index(xj) > joints.index(yj):
-            Z = Z.T
-        Z = np.ma.masked_invalid(Z).T  # rows follow the y axis
+            Z, crit = Z.T, crit.T
+        Z, crit = np.ma.masked_invalid(Z).T, crit.T  # rows follow the y axis
         mesh = a.pcolormesh(axes_by[xj], axes_by[yj], Z, norm=norm, **style)
         if levels and Z.count() and np.ptp(Z.compressed()) > 0:
             a.contour(axes_by[xj], axes_by[yj], Z, levels=sorted(levels), colors="w",
                       linewidths=0.8, linestyles=["--", "-"][: len(levels)])  # fmt: skip
+        _mark_critical(a, axes_by[xj], axes_by[yj], crit)
         a.set_xlabel(f"{xj} [{units[xj]}]")
         a.set_ylabel(f"{yj} [{units[yj]}]")
-        title = smap.robot if k is None else f"{along} = {axes_by[along][k]:.3g} {units[along]}"
-        a.set_title(title)
+        held = {j: axes_by[j][index[j]] for j in rest}
+        if k is not None:
+            held[along] = axes_by[along][k]
+        a.set_title(f"{smap.robot}: {label}\n{_held(smap, held)}", fontsize=8)
+        _whole_slice(a, smap, crit, held)
         if colorbar:
             a.figure.colorbar(mesh, ax=a, label=label)
     return axs[0] if len(axs) == 1 else axs
+
+
+def _whole_slice(ax, smap, critical, held: dict) -> None:
+    # A slice that is critical everywhere says nothing about the scanned joints: say so.
+    if critical.size == 0 or not critical.all():
+        return
+    where = _held(smap, held)
+    ax.text(0.5, 0.5, "whole slice critical:\nthe fixed joints make\nthe arm singular here",
+            transform=ax.transAxes, ha="center", va="center", fontsize=9, color="#d7263d",
+            bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "#d7263d"})  # fmt: skip
+    warnings.warn(
+        SingularityWarning(
+            f"{smap.robot}: every point of the map slice is critical with {where}; the fixed "
+            "joints make the arm singular whatever the scanned joints do — choose other values "
+            "for them (e.g. `dharm map --at`) to see the scanned joints' own singularities"
+        ),
+        stacklevel=3,
+    )
