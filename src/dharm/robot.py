@@ -238,6 +238,12 @@ class Robot:
         origin = f"{self.dh.convention.value} DH" if self.dh is not None else "URDF chain"
         return f"Robot({self.name!r}, n={self.n}, {kinds}, {origin})"
 
+    def _repr_png_(self) -> bytes:
+        """A notebook shows the arm with its frames (`dharm.viz.notebook.robot_png`)."""
+        from dharm.viz.notebook import robot_png
+
+        return robot_png(self)
+
     # ----------------------------------------------------------------- kinematics
     def check_q(self, q, *, name: str = "q") -> np.ndarray:
         """Return q as float64 (..., n) [rad or m] or raise ShapeError/InputError."""

@@ -89,6 +89,12 @@ class CheckResult:
             "reason": b.reason,
         }
 
+    def _repr_html_(self) -> str:
+        """A notebook shows the verdict, its criteria and the profile (`dharm.viz.notebook`)."""
+        from dharm.viz.notebook import check_html
+
+        return check_html(self)
+
     def summary(self) -> dict:
         """Return the report as plain Python values (the JSON written by `write_outputs`)."""
         j = self.judgement

@@ -69,6 +69,12 @@ class ScreenReport:
         """True when the plan passes the screening rule."""
         return self.verdict == "safe"
 
+    def _repr_html_(self) -> str:
+        """A notebook shows the figures and the profile (`dharm.viz.notebook`)."""
+        from dharm.viz.notebook import screen_html
+
+        return screen_html(self)
+
     def summary(self) -> dict:
         """Return the headline figures as plain Python values (for JSON)."""
         m = self.measures

@@ -200,6 +200,12 @@ class Trajectory:
         """Time of the last sample [s]."""
         return float(self.t[-1])
 
+    def _repr_html_(self) -> str:
+        """A notebook shows the figures and the profiles (`dharm.viz.notebook`)."""
+        from dharm.viz.notebook import trajectory_html
+
+        return trajectory_html(self)
+
     def summary(self) -> dict:
         """Return the headline figures as plain Python values (for tables and JSON)."""
         return {
