@@ -698,7 +698,12 @@ def _expected_robot(doc):
         names=names,
         base=frame("base"),
         tool=frame("tool"),
-        watched=[tuple(g) for g in doc.get("singularity", {}).get("pairs", [])],
+        # A file without a singularity section watches what the geometry finds.
+        watched=(
+            [tuple(g) for g in doc["singularity"].get("pairs", [])]
+            if "singularity" in doc
+            else None
+        ),
     )
 
 

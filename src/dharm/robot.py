@@ -70,7 +70,7 @@ class Robot:
     tool: np.ndarray  # (4, 4) T_flange_tool folded into F_n
     directions: np.ndarray  # (n,) ±1: +1 when the joint turns as its encoder reads
     dh: DHTable | None = None
-    watched: tuple[tuple[str, ...], ...] = ()
+    watched_declared: tuple[tuple[str, ...], ...] | None = None
     description: str = ""
     source: str = ""
     _types: np.ndarray = field(default=None, repr=False)
@@ -105,7 +105,7 @@ class Robot:
             raise ModelError(
                 f"joint {self.joint_names[i]} speed: expected a positive number, got {self.qd_max[i]}"
             )
-        for group in self.watched:
+        for group in self.watched_declared or ():
             unknown = [j for j in group if j not in self.joint_names]
             if unknown or len(group) < 2:
                 raise ModelError(
@@ -115,6 +115,28 @@ class Robot:
         types = np.array([_TYPE_CODES[t] for t in self.joint_types], dtype=np.int64)
         types.flags.writeable = False
         object.__setattr__(self, "_types", types)
+
+    @property
+    def watched(self) -> tuple[tuple[str, ...], ...]:
+        """The joint-name groups the parallel index watches by default.
+
+        The declared ones (a robot file's `singularity.pairs`, or `watched=` at
+        construction) when there are any, otherwise the pairs found from the arm's
+        geometry (`dharm.singularity.watched`): axes not parallel by construction whose
+        alignment loses rank or spends the redundancy. Empty when no pair can cost
+        anything: the state then rests on σ_min alone (see `watched_axes`).
+        """
+        if self.watched_declared is not None:
+            return self.watched_declared
+        cached = self.__dict__.get("_watched")
+        if cached is None:
+            # The one lazy import besides the facade methods: the analysis needs the
+            # kernels, which a model that is only loaded or saved never compiles.
+            from dharm.singularity.watched import find_watched
+
+            cached = tuple(p.joints for p in find_watched(self))
+            object.__setattr__(self, "_watched", cached)
+        return cached
 
     @property
     def reach(self) -> float:
@@ -142,7 +164,7 @@ class Robot:
         base=None,
         tool=None,
         name=None,
-        watched=(),
+        watched=None,
         description: str = "",
         source: str = "",
     ) -> Robot:
@@ -152,7 +174,8 @@ class Robot:
         α_{i-1}). `joint_types`: a list of "revolute"/"prismatic" or a string such as
         "RRPRRR" (default all revolute). `qlim` (n, 2) [rad or m] (default ±π, prismatic
         [0, 1] m), `qd_max` (n,) [rad/s or m/s], `directions` (n,) ±1, `names` (default
-        J1…Jn), `base` and `tool` (4, 4), `watched`: joint-name pairs for the parallel index.
+        J1…Jn), `base` and `tool` (4, 4), `watched`: joint-name pairs for the parallel index (default None: found
+        from the geometry, see `Robot.watched`; ``()`` watches nothing).
         """
         conv = Convention.parse(convention)
         rows = _check_table(table)
@@ -174,7 +197,7 @@ class Robot:
         base = _check_model_pose(base, "base")
         tool = _check_model_pose(tool, "tool")
         names = _names(names, n)
-        watched = _groups(watched)
+        watched = None if watched is None else _groups(watched)
         if len(names) != n:
             raise ModelError(f"names: expected {n} joint names, got {len(names)}")
         F = compile_dh(rows, conv, [_TYPE_CODES[t] for t in types], dirs, base, tool)
@@ -189,7 +212,7 @@ class Robot:
             tool=tool,
             directions=dirs,
             dh=DHTable(conv, _frozen(rows)),
-            watched=watched,
+            watched_declared=watched,
             description=description,
             source=source,
         )
@@ -230,6 +253,9 @@ class Robot:
                 f"replace: can change {sorted(allowed)}, got {sorted(set(changes) - allowed)}"
             )
         fields = {f: getattr(self, f) for f in self.__dataclass_fields__ if not f.startswith("_")}
+        if "watched" in changes:
+            w = changes.pop("watched")
+            changes["watched_declared"] = None if w is None else _groups(w)
         fields.update(changes)
         return Robot(**fields)
 

@@ -51,6 +51,9 @@ def info(robot: str = ROBOT, tip: str = TIP, as_json: bool = JSON) -> None:
 
 
 def _info_dict(r, findings, checks) -> dict:
+    from dharm.singularity.watched import watched_axes
+
+    axes = watched_axes(r)
     return {
         "name": r.name,
         "n": r.n,
@@ -63,6 +66,17 @@ def _info_dict(r, findings, checks) -> dict:
         ],
         "dh": r.dh.rows.tolist() if r.dh else None,
         "watched": [list(g) for g in r.watched],
+        "watched_origin": axes.origin,
+        "watched_note": axes.note,
+        "watched_found": [
+            {
+                "joints": list(p.joints),
+                "effect": p.effect,
+                "set_by": list(p.set_by),
+                "condition": p.condition,
+            }
+            for p in axes.found
+        ],
         "findings": [str(f) for f in findings],
         "self_checks": [
             {"name": c.name, "passed": c.passed, "worst": c.worst, "bound": c.bound} for c in checks
@@ -110,8 +124,16 @@ def _print_info(r, findings, checks) -> None:
     con.print(table)
     if r.dh is not None and r.dh.convention.value == "modified":
         con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
-    watched = ", ".join("–".join(g) for g in r.watched) or "none"
-    con.print(f"parallel index watches: {escape(watched)}")
+    from dharm.singularity.watched import watched_axes
+
+    axes = watched_axes(r)
+    watched = ", ".join("–".join(g) for g in axes.groups) or "nothing"
+    how = "declared by the model" if axes.origin == "declared" else "found from the geometry"
+    con.print(f"parallel index watches: {escape(watched)} ({how})", highlight=False)
+    if not axes.groups:
+        con.print(f"  {escape(axes.note)}", highlight=False)
+    for p in axes.found:
+        con.print(f"  geometry: {escape(str(p))}", highlight=False)
     if findings:
         con.print("[yellow]check findings:[/yellow]")
         for f in findings:

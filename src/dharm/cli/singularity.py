@@ -56,6 +56,10 @@ def measures(
         v = data[key]
         print(f"{key:15s} {v:.6g}" if math.isfinite(v) else f"{key:15s} inf")
     print(f"{'state':15s} {st} (P 0.95/0.99, σ_min 0.02/0.005)")
+    if not r.watched:
+        from dharm.singularity.watched import watched_axes
+
+        print(f"P watches nothing: {watched_axes(r).note}")
 
 
 @app.command(name="map")
@@ -231,9 +235,13 @@ def singularities(
             [
                 {
                     "name": f.name,
+                    "kind": f.kind,
+                    "joints": list(f.joints),
+                    "values": list(f.values),
                     "q": f.q.tolist(),
                     "sigma_min": f.sigma_min,
                     "aligned": f.aligned,
+                    "verified": f.verified,
                     "count": f.count,
                 }
                 for f in fams
@@ -244,3 +252,4 @@ def singularities(
     for f in fams:
         q = " ".join(f"{v:.4g}" for v in f.q)
         print(f"  {f.count:4d}× {f.name}\n        e.g. q = [{q}] rad, σ_min {f.sigma_min:.1e}")
+        print(f"        checked: {f.verified}")

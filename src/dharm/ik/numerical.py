@@ -372,8 +372,27 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
         (
             f"not reached ({budget}): the closest pose found is {st[k.S_POS]:.3g} m and {st[k.S_ROT]:.3g} rad away; "
             "the target may be outside the workspace, or need more restarts or a better q0"
+            + _singular_note(robot, q)
         ),
     )
+
+
+def _singular_note(robot, q) -> str:
+    # Name what makes the closest configuration ill-conditioned: the lined-up watched
+    # pair, or σ_min when no watched pair explains it.
+    from dharm.singularity.figures import Thresholds, measures
+    from dharm.singularity.watched import alignment
+
+    if not np.isfinite(q).all():
+        return ""
+    th = Thresholds()
+    pair = alignment(robot, q, p_min=th.p_warning)
+    if pair:
+        return f"; the closest configuration is near a singularity: {pair} line up"
+    smin = measures(robot, q, joints=[]).sigma_min
+    if smin <= th.sigma_warning:
+        return f"; the closest configuration is near a singularity (σ_min {smin:.2g})"
+    return ""
 
 
 def _wrap_into_limits(robot, q):

@@ -171,7 +171,7 @@ def robot_from_dict(data, where: Where) -> Robot:
 
 def _watched(section, names, where: Where):
     if section is None:
-        return ()
+        return None  # found from the geometry
     if not isinstance(section, dict) or set(section) - {"pairs"}:
         raise where.error("singularity", f"expected {{pairs: [[J4, J6], …]}}, got {shown(section)}")
     groups = section.get("pairs") or []
@@ -223,7 +223,7 @@ def robot_to_dict(robot: Robot) -> dict:
             xyz, rpy = as_xyz_rpy(T)
         return {"xyz": [_clean(v, 1.0) for v in xyz], "rpy": _clean_rpy(rpy)}
 
-    return {
+    data = {
         "name": robot.name,
         "description": robot.description,
         "source": robot.source,
@@ -232,8 +232,11 @@ def robot_to_dict(robot: Robot) -> dict:
         "joints": joints,
         "base": frame(robot.base),
         "tool": frame(robot.tool),
-        "singularity": {"pairs": [list(g) for g in robot.watched]},
     }
+    # Only declared pairs are written: pairs found from the geometry are found again on load.
+    if robot.watched_declared is not None:
+        data["singularity"] = {"pairs": [list(g) for g in robot.watched_declared]}
+    return data
 
 
 def _clean(x_si, unit: float) -> float:

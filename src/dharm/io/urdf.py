@@ -109,7 +109,6 @@ def load_urdf(
         tool=np.eye(4),
         directions=np.ones(n),
         dh=None,
-        watched=(),
         description=f"{name}: {n}-joint chain {base} → {tip} of a URDF file",
         source=f"URDF {p} ({base} → {tip})",
     )

@@ -200,6 +200,7 @@ def screen_joints(
     if n_critical:
         reasons.append(
             f"{n_critical} critical samples, the first at t = {t[np.argmax(states == CRITICAL)]:.3f} s"
+            + _cause(robot, t, q, m, states == CRITICAL, th.p_warning)
         )
     if fraction > max_warning_fraction:
         reasons.append(
@@ -227,6 +228,22 @@ def screen_joints(
         reasons=tuple(reasons),
         thresholds=th,
     )
+
+
+def _cause(robot, t, q, m, critical, p_warning) -> str:
+    # The worst critical sample and what makes it so: the watched pair that lines up
+    # (highest P), or σ_min when no watched pair is past its threshold.
+    from dharm.singularity.watched import alignment
+
+    P = np.asarray(m.parallel_index).reshape(-1)
+    idx = np.flatnonzero(critical)
+    k = int(idx[np.argmax(P[idx])])
+    pair = alignment(robot, q[k], p_min=0.0) if P[k] > 0 else ""
+    if pair and P[k] >= p_warning:
+        return f"; worst at t = {t[k]:.3f} s, where {pair} line up"
+    k = int(idx[np.argmin(np.asarray(m.sigma_min).reshape(-1)[idx])])
+    smin = float(np.asarray(m.sigma_min).reshape(-1)[k])
+    return f"; worst at t = {t[k]:.3f} s (σ_min {smin:.2g}, no watched pair lined up)"
 
 
 __all__ = ["NORMAL", "STATE_NAMES", "UNREACHABLE", "ScreenReport", "screen", "screen_joints"]
