@@ -136,3 +136,19 @@ def test_calibrate_bad_data_is_one_line(monkeypatch, capsys, tmp_path, text, mes
         monkeypatch, capsys, "calibrate", "identify", tmp_path / "bad.csv", "--robot", "ur5"
     )
     assert code == 2 and err.startswith("dharm: error:") and message in err, err
+
+
+def test_info_shows_the_derived_table_of_a_urdf(monkeypatch, capsys):
+    import sysconfig
+    from pathlib import Path
+
+    urdf = (
+        Path(sysconfig.get_paths()["purelib"])
+        / "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
+    )
+    code, out, _ = run(monkeypatch, capsys, "info", urdf, "--tip", "ee_link", "--json")
+    rows = np.array(json.loads(out)["dh_derived"])
+    assert code == 0 and rows.shape == (6, 4)
+    assert np.allclose(np.abs(rows[1:3, 2]), [0.425, 0.39225], atol=1e-9)
+    code, out, _ = run(monkeypatch, capsys, "info", urdf, "--tip", "ee_link")
+    assert "derived by robot.to_dh()" in out

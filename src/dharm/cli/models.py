@@ -65,6 +65,7 @@ def _info_dict(r, findings, checks) -> dict:
             for i, (nm, t) in enumerate(zip(r.joint_names, r.joint_types, strict=True))
         ],
         "dh": r.dh.rows.tolist() if r.dh else None,
+        "dh_derived": None if r.dh else _derived_rows(r),
         "watched": [list(g) for g in r.watched],
         "watched_origin": axes.origin,
         "watched_note": axes.note,
@@ -160,3 +161,13 @@ def _derived_dh(r, con):
         return None
     con.print("[dim]DH table derived by robot.to_dh() (standard; joint directions folded in)[/dim]")
     return derived.dh
+
+
+def _derived_rows(r):
+    # The standard DH rows robot.to_dh() derives for a URDF chain, or None when it refuses.
+    from dharm.errors import ModelError
+
+    try:
+        return r.to_dh().dh.rows.tolist()
+    except ModelError:
+        return None
