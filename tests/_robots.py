@@ -18,6 +18,20 @@ def ur5_table():
     return np.c_[np.zeros(6), d, a, alpha]
 
 
+def irb120_table():
+    """ABB IRB 120, standard DH as published (typed for the tests, not a built-in)."""
+    return np.array(
+        [
+            [0, 0.290, 0, -90],
+            [-90, 0, 0.270, 0],
+            [0, 0, 0.070, -90],
+            [0, 0.302, 0, 90],
+            [0, 0, 0, -90],
+            [0, 0.072, 0, 0],
+        ]
+    ) * [DEG, 1, 1, DEG]
+
+
 def mixed_robot():
     """A 6-axis robot with a prismatic joint, offsets, a reversed joint, base and tool."""
     table = ur5_table()

@@ -10,25 +10,11 @@ import numpy as np
 import pytest
 
 import dharm
-from _robots import ur5_table
+from _robots import irb120_table, ur5_table
 from dharm.bringup import compare, selftest
 
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 DEG = math.pi / 180
-
-
-def irb120_table():
-    # ABB IRB 120, standard DH as published (typed for this test, not a built-in).
-    return np.array(
-        [
-            [0, 0.290, 0, -90],
-            [-90, 0, 0.270, 0],
-            [0, 0, 0.070, -90],
-            [0, 0.302, 0, 90],
-            [0, 0, 0, -90],
-            [0, 0.072, 0, 0],
-        ]
-    ) * [DEG, 1, 1, DEG]
 
 
 def _robot(table, **kw):

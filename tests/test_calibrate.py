@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dharm
-from _robots import ur5_table
+from _robots import irb120_table, ur5_table
 from dharm.calibrate import identify, tcp
 from dharm.errors import CalibrationWarning
 
@@ -129,3 +129,47 @@ def test_tcp_warns_when_poses_are_alike_and_refuses_too_few():
     bad[2, :3, :3] *= 2
     with pytest.raises(dharm.PoseError):
         tcp(bad)
+
+
+def _worst_recovery(nominal, delta, res):
+    # Worst error [rad, m] of the recovered corrections; every perturbed entry must be fitted.
+    worst = {"angle": 0.0, "length": 0.0}
+    for j, joint in enumerate(nominal.joint_names):
+        for f, field in enumerate("θdaα"):
+            if abs(delta[j, f]) < 1e-15:
+                continue
+            name = next(p for p in res.parameters if p.startswith(f"{joint} {field}"))
+            kind = "angle" if field in "θα" else "length"
+            worst[kind] = max(worst[kind], abs(res.correction(name) - delta[j, f]))
+    return worst
+
+
+@pytest.mark.parametrize("arm", ["xarm7-urdf", "irb120-typed"])
+def test_identify_on_arms_not_tuned_for(arm):
+    import sysconfig
+    from pathlib import Path
+
+    from dharm.calibrate.params import rebuild
+
+    if arm == "xarm7-urdf":
+        robots = (
+            Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
+        )
+        urdf = dharm.Robot.from_urdf(robots / "xarm_description/urdf/xarm7.urdf", tip_link="link7")
+        nominal = urdf.to_dh()
+    else:
+        nominal = dharm.Robot.from_dh(irb120_table(), tool=dharm.se3.pose([0.06, 0.04, 0.1]))
+    rng = np.random.default_rng(11)
+    rows = nominal.dh.rows.copy()
+    rows[:, 0] += rng.uniform(-0.4, 0.4, nominal.n) * DEG
+    links = np.flatnonzero(np.abs(rows[:, 2]) > 0.01)
+    rows[links, 2] += rng.uniform(-2e-3, 2e-3, len(links))
+    true = rebuild(nominal, rows=rows)
+    Q = nominal.random_q(45, seed=4)
+    T = true.fk(Q)
+    T[:, :3, 3] += rng.normal(0, NOISE, (45, 3))
+    # The xArm's flange lies on J7: its offset shows only in the measured orientation.
+    res = identify(nominal, Q, T if arm == "xarm7-urdf" else T[:, :3, 3])
+    worst = _worst_recovery(nominal, rows - nominal.dh.rows, res)
+    assert worst["angle"] < 0.05 * DEG and worst["length"] < 1e-4, worst
+    assert res.holdout_rms_after < 1.3 * NOISE * math.sqrt(3)
