@@ -122,7 +122,9 @@ def test_gen3_shoulder_alignment_is_caused_by_j2():
     robot, fams = held_out_families("gen3")
     for f in fams:
         if ("J1", "J3") in f.aligned and f.kind != "redundancy spent":
-            assert "J2" in f.joints and abs(np.sin(f.q[1])) < 1e-6, f.name
+            # Where two alignments meet, σ_min is about the product of the two gaps:
+            # the search ends with J2 within 1e-3 rad of 0 at σ_min ~ 1e-11.
+            assert "J2" in f.joints and abs(np.sin(f.q[1])) < 1e-3, f.name
 
 
 def test_redundancy_spent_families_on_srs_arms():

@@ -251,5 +251,6 @@ def singularities(
     print(f"{len(fams)} singular families of {r.name} found from {seeds} seeds:")
     for f in fams:
         q = " ".join(f"{v:.4g}" for v in f.q)
-        print(f"  {f.count:4d}× {f.name}\n        e.g. q = [{q}] rad, σ_min {f.sigma_min:.1e}")
+        seen = f"{f.count:4d}×" if f.count else "    –"  # "–": from the watched pairs
+        print(f"  {seen} {f.name}\n        e.g. q = [{q}] rad, σ_min {f.sigma_min:.1e}")
         print(f"        checked: {f.verified}")

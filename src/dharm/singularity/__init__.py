@@ -20,6 +20,13 @@ from dharm.singularity.figures import (
     watched_groups,
 )
 from dharm.singularity.scan import SingularityMap, scan
+from dharm.singularity.watched import (
+    WatchedAxes,
+    WatchedPair,
+    alignment,
+    find_watched,
+    watched_axes,
+)
 
 __all__ = [
     "Escape",
@@ -28,13 +35,18 @@ __all__ = [
     "SingularFamily",
     "SingularityMap",
     "Thresholds",
+    "WatchedAxes",
+    "WatchedPair",
+    "alignment",
     "catalog",
     "escape",
+    "find_watched",
     "joint_gradient",
     "measures",
     "nullspace_escape",
     "parallel_index",
     "scan",
     "state",
+    "watched_axes",
     "watched_groups",
 ]

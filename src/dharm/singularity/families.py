@@ -4,8 +4,8 @@ Many seeds inside the limits are driven to σ_min = 0 by Newton steps on the sma
 singular value (its gradient is uᵀ (∂J/∂q_k) v, with ∂J/∂q_k by central differences of
 the batch Jacobian). For each singular configuration found, its cause is the smallest
 set of joints whose values alone make the arm singular: with those joints held and all
-the others drawn at random inside the limits, σ_min stays ≤ 1e-6 (sets of up to four
-joints are tried, fewest first). The kinds in `dharm.singularity.kinds` then name the
+the others drawn at random inside the limits, σ_min stays ≤ 1e-6 (sets of up to six
+joints, never all, are tried, fewest first). The kinds in `dharm.singularity.kinds` then name the
 cause (wrist, elbow, shoulder, workspace boundary, or a combination), and
 configurations with the same kind and cause joints form one family. On a redundant arm
 the alignments that spend the redundancy without a rank loss are families too
@@ -33,8 +33,8 @@ VERIFIED = 1e-6
 ALIGNED = 1 - 1e-6
 #: Random draws of the other joints that check a cause.
 DRAWS = 6
-#: Causes of up to this many joints are looked for.
-MAX_CAUSE = 4
+#: Causes of up to this many joints are looked for (and never all of them).
+MAX_CAUSE = 6
 _FD = 1e-6
 
 
@@ -50,7 +50,8 @@ class SingularFamily:
     joints: the joints of the cause, with their values at q in `values` [rad, m]
     (empty when no joint-value cause was found: the name then rests on the example's
     geometry). verified: how the family was checked, in words. count: how many seeds
-    ended in this family.
+    ended in this family (0 for a "redundancy spent" family, found from the watched
+    pairs rather than by the search).
     """
 
     name: str

@@ -64,7 +64,8 @@ class Measures:
         det(J Jᵀ) is always 0); both are the product of the singular values [mixed].
     parallel_index: P, the largest |cos| of the angle between two watched joint axes in
         the world frame [-], in [0, 1]; 1 when two watched axes are parallel, 0 when the
-        model watches no axes.
+        model watches no axes (`robot.watched` empty: no pair of its axes can line up
+        at a cost, see `dharm.singularity.watched_axes`).
     """
 
     __repr__ = short_repr
@@ -253,7 +254,8 @@ def parallel_index(robot, q, joints=None):
 
     q (n,) or (..., n) [rad, m]. `joints` as in `watched_groups`: None for the model's
     pairs (``robot.watched``), ``["J4", "J6"]`` for one group, ``[["J1", "J3"], ["J5",
-    "J7"]]`` for several. P is 0 when nothing is watched (a model without pairs).
+    "J7"]]`` for several. P is 0 when nothing is watched (an arm none of whose axis pairs
+    can line up at a cost; `watched_axes(robot).note` says so).
 
     Returns: a float for q (n,), an array (...) for q (..., n).
     """
