@@ -9,7 +9,8 @@ Run from the repository root (needs the ``learn`` extra, torch 2.13 CPU)::
 Per robot (humanoid7, panda):
 
 - ``train``: `dharm.learn.make_dataset(robot, samples)` then `dharm.learn.train` with the
-  P penalty (w = 0.1) and again without it (w = 0); seconds of each, on this machine.
+  P penalty (dharm's default w = 100), with the seed article's w = 0.1 and without it
+  (w = 0); seconds of each, on this machine.
 - ``network``: the proposal alone, ``model.propose(T, q_current)``: position [m] and
   rotation [rad] error of its FK against the target (median, 90th percentile).
 - ``inference``: one proposal through the public API (µs per call, wall and CPU) and a
@@ -19,7 +20,8 @@ Per robot (humanoid7, panda):
   seedings in the same blocks, round-robin: ``current`` (``robot.ik(T, q_c)``, the
   default use), ``mid`` (``robot.ik(T)``, the default q0), ``learned``
   (``robot.ik(T, q_c, warm_start=model)``; the proposal's cost is inside the timed
-  call). Success re-checked here by FK: |Δp| ≤ 1e-6 m, angle ≤ 1e-6 rad, inside the
+  call). Wall time and the calling thread's CPU time (``thread_time``, what a query
+  costs without the waits of a loaded machine) per query. Success re-checked here by FK: |Δp| ≤ 1e-6 m, angle ≤ 1e-6 rad, inside the
   limits. Mean iterations (restarts' included) and mean time per query.
 - ``p_share``: the share of proposals and of refined solutions with P > 0.95, for the
   model with and without the P penalty, and of the default seeding's solutions.
@@ -61,7 +63,7 @@ def run_robot(key, args, rep, learn):
     data = learn.make_dataset(robot, args.samples, progress=not args.json_only)
     t_data = time.perf_counter() - t0
     models = {}
-    for w in (learn.P_WEIGHT, 0.0):
+    for w in (learn.P_WEIGHT, learn.SEED_P_WEIGHT, 0.0):
         rep.status(f"{key}: training, P weight {w}")
         models[w] = learn.train(robot, data, p_weight=w, progress=not args.json_only)
         if args.save:
@@ -111,9 +113,9 @@ def run_robot(key, args, rep, learn):
 
     # Inference: one pose through the public API, and a batch.
     m = model
-    single = C.time_call(lambda: [m.propose(T[i], qc[i]) for i in range(200)], items=200, repeat=7)
     TB = robot.fk(robot.random_q(10_000, seed=3))
     QB = robot.random_q(10_000, seed=4)
+    single = C.time_call(lambda: [m.propose(TB[i], QB[i]) for i in range(200)], items=200, repeat=7)
     batch = C.time_call(lambda: m.propose(TB, QB), items=10_000, repeat=5)
     rep.add(
         "inference",
@@ -140,20 +142,27 @@ def run_robot(key, args, rep, learn):
     }
     for f in seedings.values():  # warm-up (compilation, caches)
         f(0)
-    out = {k: {"t": np.zeros(N), "it": np.zeros(N), "q": np.zeros((N, robot.n))} for k in seedings}
+    out = {
+        k: {"t": np.zeros(N), "cpu": np.zeros(N), "it": np.zeros(N), "q": np.zeros((N, robot.n))}
+        for k in seedings
+    }
     blocks = np.array_split(np.arange(N), args.blocks)
     for b, idx in enumerate(blocks):
         order = list(seedings)[b % 3 :] + list(seedings)[: b % 3]
         for k in order:
             f = seedings[k]
             for i in idx:
+                c0 = time.thread_time()
                 t0 = time.perf_counter()
                 res = f(i)
                 out[k]["t"][i] = time.perf_counter() - t0
+                out[k]["cpu"][i] = time.thread_time() - c0
                 out[k]["it"][i] = res.iterations
                 out[k]["q"][i] = res.q
     ok = {k: verified(robot, T, v["q"]) for k, v in out.items()}
     mean_t = {k: float(v["t"].mean()) for k, v in out.items()}
+    # The calling thread's CPU time: what the solve cost, without the waits of a loaded machine.
+    mean_cpu = {k: float(v["cpu"].mean()) for k, v in out.items()}
     mean_it = {k: float(v["it"].mean()) for k, v in out.items()}
     for k in seedings:
         targets = [
@@ -163,6 +172,11 @@ def run_robot(key, args, rep, learn):
             for base in ("current", "mid"):
                 targets.append(
                     C.target(mean_t[k], "<=", mean_t[base], text=f"mean time < {base}", metric="s")
+                )
+                targets.append(
+                    C.target(
+                        mean_cpu[k], "<=", mean_cpu[base], text=f"mean CPU < {base}", metric="s"
+                    )
                 )
                 targets.append(
                     C.target(
@@ -178,6 +192,7 @@ def run_robot(key, args, rep, learn):
             metric="us_per_query",
             value=mean_t[k] * 1e6,
             median_us=float(np.median(out[k]["t"]) * 1e6),
+            cpu_us=mean_cpu[k] * 1e6,
             success=float(ok[k].mean()),
             iterations=mean_it[k],
             p_share=float((robot.parallel_index(out[k]["q"]) > 0.95).mean()),
@@ -185,7 +200,26 @@ def run_robot(key, args, rep, learn):
             target=C.combine_targets(targets),
         )
 
-    # The P penalty: proposals and refined solutions of both models, batch solves.
+    # Batch solves (all targets in one call), the same three seedings.
+    batch_jobs = {
+        "current": C.call_job(lambda: robot.ik(T, qc), items=N),
+        "mid": C.call_job(lambda: robot.ik(T), items=N),
+        "learned": C.call_job(lambda: robot.ik(T, qc, warm_start=model), items=N),
+    }
+    timings = C.interleave(batch_jobs, repeat=3)
+    for k, tm in timings.items():
+        rep.add(
+            "ik_batch",
+            robot=key,
+            impl="dharm",
+            mode="batch",
+            seeding=k,
+            metric="us_per_solve",
+            **tm.scaled(1e6),
+            cpu_us=tm.cpu_median * 1e6,
+        )
+
+    # The P penalty: proposals and refined solutions of each model.
     for w, mdl in models.items():
         refined = robot.ik(T, qc, warm_start=mdl)
         share_prop = float((robot.parallel_index(prop[w]) > 0.95).mean())
@@ -203,7 +237,7 @@ def run_robot(key, args, rep, learn):
     shares = {
         r["p_weight"]: r["value"] for r in rep.rows if r["bench"] == "p_share" and r["robot"] == key
     }
-    rep.rows[-2]["target"] = C.target(
+    rep.rows[-3]["target"] = C.target(
         shares[learn.P_WEIGHT],
         "<=",
         shares[0.0] - 1e-9,
@@ -240,9 +274,9 @@ def main() -> None:
             ("P weight", lambda r: f(r["p_weight"]), "right"),
             ("samples", lambda r: f(r["samples"]), "right"),
             ("epochs", lambda r: f"{r['epochs']} ({r['stopped_by']})", "right"),
-            ("val mse [rad²]", lambda r: f(r["val_mse"]), "right"),
-            ("data [s]", lambda r: f(r["data_s"]), "right"),
-            ("train [s]", lambda r: f(r["train_s"]), "right"),
+            ("val mse \\[rad²]", lambda r: f(r["val_mse"]), "right"),
+            ("data \\[s]", lambda r: f(r["data_s"]), "right"),
+            ("train \\[s]", lambda r: f(r["train_s"]), "right"),
             ("load", lambda r: f(r["loadavg_1min"]), "right"),
             ("", lambda r: C.pass_mark(r.get("target")), "left"),
         ],
@@ -252,10 +286,10 @@ def main() -> None:
         [r for r in rows if r["bench"] == "network"],
         [
             ("robot", lambda r: r["robot"], "left"),
-            ("pos median [m]", lambda r: f(r["value"]), "right"),
-            ("pos p90 [m]", lambda r: f(r["pos_p90"]), "right"),
-            ("rot median [rad]", lambda r: f(r["rot_median"]), "right"),
-            ("rot p90 [rad]", lambda r: f(r["rot_p90"]), "right"),
+            ("pos median \\[m]", lambda r: f(r["value"]), "right"),
+            ("pos p90 \\[m]", lambda r: f(r["pos_p90"]), "right"),
+            ("rot median \\[rad]", lambda r: f(r["rot_median"]), "right"),
+            ("rot p90 \\[rad]", lambda r: f(r["rot_p90"]), "right"),
         ],
     )
     rep.table(
@@ -263,9 +297,9 @@ def main() -> None:
         [r for r in rows if r["bench"] == "inference"],
         [
             ("robot", lambda r: r["robot"], "left"),
-            ("single [µs/pose]", lambda r: f(r["value"]), "right"),
-            ("single CPU [µs]", lambda r: f(r["cpu_us"]), "right"),
-            ("batch [µs/pose]", lambda r: f(r["batch_us_per_pose"]), "right"),
+            ("single \\[µs/pose]", lambda r: f(r["value"]), "right"),
+            ("single CPU \\[µs]", lambda r: f(r["cpu_us"]), "right"),
+            ("batch \\[µs/pose]", lambda r: f(r["batch_us_per_pose"]), "right"),
             ("", lambda r: C.pass_mark(r.get("target")), "left"),
         ],
     )
@@ -277,8 +311,9 @@ def main() -> None:
             ("seeding", lambda r: r["seeding"], "left"),
             ("success", lambda r: f"{100 * r['success']:.2f}%", "right"),
             ("mean iterations", lambda r: f(r["iterations"]), "right"),
-            ("mean [µs]", lambda r: f(r["value"]), "right"),
-            ("median [µs]", lambda r: f(r["median_us"]), "right"),
+            ("mean \\[µs]", lambda r: f(r["value"]), "right"),
+            ("median \\[µs]", lambda r: f(r["median_us"]), "right"),
+            ("mean CPU \\[µs]", lambda r: f(r["cpu_us"]), "right"),
             ("P > 0.95", lambda r: f"{100 * r['p_share']:.1f}%", "right"),
             ("", lambda r: C.pass_mark(r.get("target")), "left"),
         ],
@@ -295,6 +330,17 @@ def main() -> None:
             ("", lambda r: C.pass_mark(r.get("target")), "left"),
         ],
     )
+    rep.table(
+        "Batch IK (one call on every target), per solve",
+        [r for r in rows if r["bench"] == "ik_batch"],
+        [
+            ("robot", lambda r: r["robot"], "left"),
+            ("seeding", lambda r: r["seeding"], "left"),
+            ("wall \\[µs]", lambda r: f(r["value"]), "right"),
+            ("CPU \\[µs]", lambda r: f(r["cpu_us"]), "right"),
+        ],
+    )
+    rep.note(f"load average (1, 5, 15 min) at the end: {os.getloadavg()}")
     rep.print_notes()
     rep.print_json()
 

@@ -180,9 +180,10 @@ def test_p_penalty_lowers_p_of_the_proposals(arm, data):
         w: arm.parallel_index(
             learn.train(arm, data, epochs=10, batch_size=256, p_weight=w).propose(T)
         )
-        for w in (0.0, 10.0)
+        for w in (0.0, learn.P_WEIGHT)
     }
-    assert np.mean(np.maximum(P[10.0] - 0.95, 0) ** 2) < np.mean(np.maximum(P[0.0] - 0.95, 0) ** 2)
+    excess = {w: np.mean(np.maximum(p - 0.95, 0) ** 2) for w, p in P.items()}
+    assert excess[learn.P_WEIGHT] < excess[0.0]
 
 
 def test_cli_learn_writes_a_model(tmp_path, monkeypatch, capsys):

@@ -1,18 +1,29 @@
 """The learned IK network's forward pass (numba): pose and current configuration in, q out.
 
-A network is three arrays: `params`, every layer's weights (out, in) row-major then its
-bias, layer after layer; `dims` (L + 1,) int64, the widths [inputs, hidden…, outputs];
-`norm`, the input scaling [origin x, y, z [m], 1 / reach [1/m], mid (n) [rad, m],
-half-range (n)]. Features: the target position relative to the first joint's origin over
-the reach, the first two columns of the target rotation (a continuous 6-D encoding),
-and the current configuration scaled into [-1, 1] by the limits. ReLU between layers,
-none after the last; the output is scaled by the limits: q = mid + half · y.
+A network is three arrays: `packed`, every layer's weights transposed (in, out)
+row-major then its bias, layer after layer (`pack` builds it from torch's (out, in)
+layout); `dims` (L + 1,) int64, the widths [inputs, hidden…, outputs]; `norm`, the
+input scaling [origin x, y, z [m], 1 / reach [1/m], mid (n) [rad, m], half-range (n)].
+Features: the target position relative to the first joint's origin over the reach, the
+first two columns of the target rotation (a continuous 6-D encoding), and the current
+configuration scaled into [-1, 1] by the limits. ReLU between layers, none after the
+last; the output is scaled by the limits: q = mid + half · y.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, prange
+
+
+def pack(params: np.ndarray, dims: np.ndarray) -> np.ndarray:
+    """Return the kernel's layout of `params` (each layer's (out, in) weights, then bias)."""
+    out, k = [], 0
+    for n_in, n_out in zip(dims[:-1], dims[1:], strict=True):
+        out.append(params[k : k + n_in * n_out].reshape(n_out, n_in).T.ravel())
+        out.append(params[k + n_in * n_out : k + n_in * n_out + n_out])
+        k += n_in * n_out + n_out
+    return np.ascontiguousarray(np.concatenate(out))
 
 
 @njit(cache=True)
@@ -29,8 +40,9 @@ def features(T, qc, norm, x):
 
 
 @njit(cache=True, fastmath=True)
-def _forward(params, dims, x, a, b, out):
-    # Layers ping-pong between the work vectors a and b; the last writes into out.
+def _forward(packed, dims, x, a, b, y):
+    # Each input scales a contiguous row of Wᵀ into the outputs (an axpy the compiler
+    # vectorises); ReLU after every layer but the last, which writes y.
     layers = dims.shape[0] - 1
     for i in range(dims[0]):
         a[i] = x[i]
@@ -38,27 +50,29 @@ def _forward(params, dims, x, a, b, out):
     for layer in range(layers):
         n_in = dims[layer]
         n_out = dims[layer + 1]
-        last = layer == layers - 1
-        w0 = k
-        b0 = k + n_in * n_out
+        bias = k + n_in * n_out
         for o in range(n_out):
-            s = params[b0 + o]
-            row = w0 + o * n_in
-            for i in range(n_in):
-                s += params[row + i] * a[i]
-            if last:
-                out[o] = s
-            else:
-                b[o] = s if s > 0.0 else 0.0
-        k = b0 + n_out
-        a, b = b, a
+            b[o] = packed[bias + o]
+        for i in range(n_in):
+            ai = a[i]
+            if ai != 0.0:
+                row = k + i * n_out
+                for o in range(n_out):
+                    b[o] += packed[row + o] * ai
+        if layer < layers - 1:
+            for o in range(n_out):
+                a[o] = b[o] if b[o] > 0.0 else 0.0
+        else:
+            for o in range(n_out):
+                y[o] = b[o]
+        k = bias + n_out
 
 
 @njit(cache=True)
-def _propose_into(params, dims, norm, T, qc, x, a, b, y, q):
+def _propose_into(packed, dims, norm, T, qc, x, a, b, y, q):
     n = qc.shape[0]
     features(T, qc, norm, x)
-    _forward(params, dims, x, a, b, y)
+    _forward(packed, dims, x, a, b, y)
     for i in range(n):
         q[i] = norm[4 + i] + norm[4 + n + i] * y[i]
 
@@ -72,24 +86,24 @@ def _work(dims):
 
 
 @njit(cache=True)
-def propose(params, dims, norm, T, qc):
+def propose(packed, dims, norm, T, qc):
     """Return the network's configuration (n,) for one target T (4, 4) from qc (n,)."""
     x, a, b, y = _work(dims)
     q = np.empty(qc.shape[0])
-    _propose_into(params, dims, norm, T, qc, x, a, b, y, q)
+    _propose_into(packed, dims, norm, T, qc, x, a, b, y, q)
     return q
 
 
 @njit(cache=True, parallel=True)
-def propose_batch(params, dims, norm, T, QC):
+def propose_batch(packed, dims, norm, T, QC):
     """Return proposals (N, n) for targets T (N, 4, 4) and current configurations QC (N, n)."""
     N = T.shape[0]
     Q = np.empty(QC.shape)
-    blocks = (N + 63) // 64
+    blocks = (N + 255) // 256
     for k in prange(blocks):
         x, a, b, y = _work(dims)
-        for t in range(k * 64, min(N, (k + 1) * 64)):
-            _propose_into(params, dims, norm, T[t], QC[t], x, a, b, y, Q[t])
+        for t in range(k * 256, min(N, (k + 1) * 256)):
+            _propose_into(packed, dims, norm, T[t], QC[t], x, a, b, y, Q[t])
     return Q
 
 

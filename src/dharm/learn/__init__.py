@@ -16,7 +16,15 @@ from dharm.learn.dataset import (
     make_dataset,
 )
 from dharm.learn.model import LearnedIK, load
-from dharm.learn.training import DEFAULT_SAMPLES, EPOCHS, HIDDEN, P_THRESHOLD, P_WEIGHT, train
+from dharm.learn.training import (
+    DEFAULT_SAMPLES,
+    EPOCHS,
+    HIDDEN,
+    P_THRESHOLD,
+    P_WEIGHT,
+    SEED_P_WEIGHT,
+    train,
+)
 
 __all__ = [
     "DEFAULT_SAMPLES",
@@ -28,6 +36,7 @@ __all__ = [
     "P_THRESHOLD",
     "P_WEIGHT",
     "SEED_JITTER",
+    "SEED_P_WEIGHT",
     "SEED_POSE_NOISE",
     "from_log",
     "load",

@@ -60,6 +60,7 @@ class LearnedIK:
     norm: np.ndarray
     info: dict = field(default_factory=dict)
     _fitted: weakref.WeakSet = field(default_factory=weakref.WeakSet, repr=False)
+    _packed: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         n = len(self.joint_types)
@@ -76,6 +77,9 @@ class LearnedIK:
             )
         object.__setattr__(self, "dims", dims)
         object.__setattr__(self, "params", params)
+        from dharm.kernels.mlp import pack  # plain numpy; numba compiles on first use only
+
+        object.__setattr__(self, "_packed", pack(params, dims))
         object.__setattr__(self, "norm", np.ascontiguousarray(self.norm, dtype=np.float64))
         object.__setattr__(self, "F", np.asarray(self.F, dtype=np.float64))
         object.__setattr__(self, "qlim", np.asarray(self.qlim, dtype=np.float64))
@@ -131,7 +135,7 @@ class LearnedIK:
                 f"q_current: expected finite values of shape ({self.n},) or (..., {self.n}), got shape {qc.shape}"
             )
         if T.ndim == 2 and qc.ndim == 1:
-            return k.propose(self.params, self.dims, self.norm, T, qc)
+            return k.propose(self._packed, self.dims, self.norm, T, qc)
         try:
             lead = np.broadcast_shapes(T.shape[:-2], qc.shape[:-1])
         except ValueError:
@@ -140,8 +144,8 @@ class LearnedIK:
             ) from None
         Tf = np.ascontiguousarray(np.broadcast_to(T, lead + (4, 4)).reshape(-1, 4, 4))
         Qf = np.ascontiguousarray(np.broadcast_to(qc, lead + (self.n,)).reshape(-1, self.n))
-        kernel = k.propose_batch if len(Tf) >= 256 else k.propose_batch_serial
-        return kernel(self.params, self.dims, self.norm, Tf, Qf).reshape(lead + (self.n,))
+        kernel = k.propose_batch if len(Tf) >= 4096 else k.propose_batch_serial
+        return kernel(self._packed, self.dims, self.norm, Tf, Qf).reshape(lead + (self.n,))
 
     def save(self, path) -> Path:
         """Write the model to a .npz file (atomically); return its path."""

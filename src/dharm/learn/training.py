@@ -20,11 +20,16 @@ from dharm.learn.model import LearnedIK, input_scaling
 #: Hidden layer widths (see the README's "Learned IK warm start" for the measurements).
 HIDDEN = (128, 64)
 #: Most passes over the data by default (the default set trains in minutes on 2 cores).
-EPOCHS = 50
+EPOCHS = 40
 #: Samples drawn by default (`dharm learn`, the benchmark).
 DEFAULT_SAMPLES = 100_000
-#: The seed article's penalty weight and threshold on P.
-P_WEIGHT = 0.1
+#: Weight of the P penalty. The seed article's 0.1 changes nothing measurable here: the
+#: MSE is about 0.7 rad² while (P − 0.95)² is at most 0.0025, so the penalty is 10⁻⁵ of
+#: the loss. 100 halves the share of proposals with P > 0.95 on humanoid7 (31% → 15%)
+#: for 4% more solver iterations (README, "Learned IK warm start").
+P_WEIGHT = 100.0
+SEED_P_WEIGHT = 0.1
+#: The seed article's threshold on P for the penalty (the warning line).
 P_THRESHOLD = 0.95
 #: Weight of the proposal's pose error in the loss (see `train`).
 POSE_WEIGHT = 1.0
