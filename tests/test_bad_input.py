@@ -475,3 +475,84 @@ def test_findings_print_where_and_what():
     findings = dharm.Robot.from_dh(table).check()
     assert findings
     assert str(findings[0]).startswith(findings[0].where + ": ")
+
+
+# ----------------------------------------------------------------------------- fuzzed edges
+MASKED = {
+    "one entry masked": lambda q: np.ma.masked_array(q, mask=[0, 1] + [0] * (len(q) - 2)),
+    "nothing masked": lambda q: np.ma.masked_array(q),
+    "an empty masked stack": lambda q: np.ma.masked_array(np.zeros((0, len(q)))),
+}
+
+
+@pytest.mark.parametrize("make", MASKED.values(), ids=MASKED.keys())
+@pytest.mark.parametrize("method", ["fk", "jacobian", "joint_frames", "parallel_index"])
+def test_masked_arrays_are_refused(make, method):
+    robot = _ur5_like()
+    with pytest.raises(dharm.InputError, match="masked array"):
+        getattr(robot, method)(make(np.full(robot.n, 0.3)))
+    with pytest.raises(dharm.InputError, match="masked array"):
+        dharm.measures(robot, make(np.full(robot.n, 0.3)))
+
+
+def test_a_masked_target_is_refused():
+    robot = _ur5_like()
+    T = robot.fk(np.full(robot.n, 0.3))
+    with pytest.raises(dharm.InputError, match="T: expected a plain array"):
+        robot.ik(np.ma.masked_array(T, mask=np.eye(4, dtype=bool)), np.zeros(robot.n))
+
+
+@pytest.mark.parametrize(
+    "q, words",
+    [
+        ([10**400, 0, 0, 0, 0, 0], "float range"),
+        (np.array([0, 0, 0, 0, 0, "a"], dtype=object), "expected numbers"),
+        (np.array([[0.0] * 6, [0.0]], dtype=object), "expected numbers"),
+        (np.array([0, 0, 0, 0, 0, 10**400], dtype=object), "float range"),
+    ],
+)
+def test_overflowing_and_object_arrays_are_input_errors(q, words):
+    robot = _ur5_like()
+    for call in (robot.fk, robot.jacobian, lambda x: robot.ik(robot.fk(np.zeros(6)), x)):
+        with pytest.raises(dharm.InputError, match=words):
+            call(q)
+
+
+@pytest.mark.filterwarnings("ignore::PendingDeprecationWarning")
+def test_a_numpy_matrix_is_read_as_a_plain_array():
+    robot = _ur5_like()
+    q = np.full(robot.n, 0.3)
+    T = robot.fk(np.matrix(q))  # a (1, 6) stack: the batch kernel, equal to rounding
+    assert T.shape == (1, 4, 4) and type(T) is np.ndarray
+    assert np.abs(T[0] - robot.fk(q)).max() < 1e-15
+
+
+@pytest.mark.parametrize("seed", [2**64, 2**63, -1, 1.5, np.array([0, 1]), "0", True])
+def test_bad_seeds_are_input_errors(seed):
+    panda = dharm.load("panda")  # numerical IK: the seed reaches the kernel
+    T = panda.fk(np.full(7, 0.3))
+    with pytest.raises(dharm.InputError, match="seed"):
+        panda.ik(T, np.zeros(7), seed=seed)
+    with pytest.raises(dharm.InputError, match="seed"):
+        panda.ik_all(T, seed=seed, method="numerical")
+    with pytest.raises(dharm.InputError, match="seed"):
+        panda.random_q(3, seed=seed)
+
+
+def test_the_largest_seed_works():
+    panda = dharm.load("panda")
+    q = np.array([0.1, -0.4, 0.2, -2.0, 0.1, 1.7, 0.5])
+    res = panda.ik(panda.fk(q), np.zeros(7), seed=2**63 - 1)
+    assert np.isfinite(res.q).all()
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda", "planar3"])
+def test_ik_toward_an_absurd_target_returns_finite_q_and_says_why(name):
+    robot = dharm.load(name)
+    T = np.eye(4)
+    T[:3, 3] = 1e308
+    res = robot.ik(T, None)
+    assert not res.success and np.isfinite(res.q).all() and "unreachable" in res.reason
+    assert "inf" not in res.reason
+    batch = robot.ik(np.stack([T, T]), None)
+    assert not batch.success.any() and np.isfinite(batch.q).all()

@@ -237,9 +237,14 @@ def test_watched_groups_forms():
     assert watched_groups(robot, ["J4", "J6"]) == (("J4", "J6"),)
     assert watched_groups(robot, [["J1", "J3"], ("J5", "J7")]) == (("J1", "J3"), ("J5", "J7"))
     assert watched_groups(robot, [["J1", "J3", "J5"]]) == (("J1", "J3", "J5"),)
-    assert watched_groups(robot, []) == ()
     q = robot.random_q(seed=8)
-    assert parallel_index(robot, q, []) == 0.0
+    for empty in ([], (), np.array([], dtype=str)):
+        with pytest.raises(dharm.InputError, match="empty list"):
+            watched_groups(robot, empty)
+        with pytest.raises(dharm.InputError, match="empty list"):
+            parallel_index(robot, q, empty)
+        with pytest.raises(dharm.InputError, match="empty list"):
+            robot.parallel_index(q, joints=empty)
     assert parallel_index(robot, q) == pytest.approx(axes_index(robot, q, robot.watched), abs=1e-14)
     unwatched = robot.replace(watched=())
     assert parallel_index(unwatched, q) == 0.0 and measures(unwatched, q).parallel_index == 0.0

@@ -273,11 +273,7 @@ class Robot:
     # ----------------------------------------------------------------- kinematics
     def check_q(self, q, *, name: str = "q") -> np.ndarray:
         """Return q as float64 (..., n) [rad or m] or raise ShapeError/InputError."""
-        a = (
-            q
-            if isinstance(q, np.ndarray) and q.dtype == np.float64
-            else as_real_array(q, name=name)
-        )
+        a = q if type(q) is np.ndarray and q.dtype == np.float64 else as_real_array(q, name=name)
         if a.ndim == 0 or a.shape[-1] != self.n:
             raise ShapeError(
                 f"{name}: expected shape ({self.n},) or (..., {self.n}) for {self.name}'s {self.n} joints, got shape {a.shape}"
@@ -473,7 +469,9 @@ class Robot:
 
     def random_q(self, size=None, *, seed=None) -> np.ndarray:
         """Return configurations drawn uniformly inside the joint limits, (n,) or (size, n)."""
-        rng = np.random.default_rng(seed)
+        from dharm.checks import check_seed
+
+        rng = np.random.default_rng(check_seed(seed))
         if size is not None:
             dims = np.atleast_1d(size)
             if dims.dtype.kind not in "iu" or (dims < 0).any():

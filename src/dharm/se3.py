@@ -39,19 +39,37 @@ def check_array(x, *, name: str, shape_tail: tuple = (), finite: bool = True) ->
 
 
 def as_real_array(x, *, name: str) -> np.ndarray:
-    """Return `x` as a float64 array, or raise InputError for text, ragged or complex input."""
-    if isinstance(x, np.ndarray) and x.dtype == np.float64:
+    """Return `x` as a float64 array, or raise InputError for what is not plain real numbers.
+
+    Refused: text, ragged nests, complex values, integers beyond the float range
+    (``10**400``) and masked arrays (a mask has no meaning in kinematics: fill it first).
+    numpy subclasses such as ``np.matrix`` become plain arrays; None entries become NaN,
+    which the finite checks name.
+    """
+    if type(x) is np.ndarray and x.dtype == np.float64:
         return x
+    if isinstance(x, np.ma.MaskedArray):
+        masked = int(np.ma.count_masked(x))
+        raise InputError(
+            f"{name}: expected a plain array, got a masked array ({masked} of {x.size} entries "
+            f"masked); pass {name}.filled(value) or np.asarray({name}) to say what the masked "
+            "entries are"
+        )
     try:
         raw = np.asarray(x)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
     if np.iscomplexobj(raw):
         raise InputError(f"{name}: expected real numbers, got complex values")
     if raw.dtype.kind in "USV":
         raise InputError(f"{name}: expected numbers, got text")
     try:
-        return raw.astype(np.float64)  # None entries become NaN, named by the finite check
+        return np.array(raw, dtype=np.float64, subok=False)
+    except OverflowError:
+        raise InputError(
+            f"{name}: expected numbers within the float range (about 1.8e308), got an integer "
+            "beyond it"
+        ) from None
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
 

@@ -312,7 +312,7 @@ def _q_ref(robot, plan, q_ref):
 
 
 def _target(T):
-    if isinstance(T, np.ndarray) and T.dtype == np.float64 and T.shape == (4, 4):
+    if type(T) is np.ndarray and T.dtype == np.float64 and T.shape == (4, 4):
         return T if T.flags.c_contiguous else np.ascontiguousarray(T)
     return np.ascontiguousarray(check_pose(T, name="T"))
 

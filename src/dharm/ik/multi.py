@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dharm.checks import check_count
 from dharm.errors import InputError
 from dharm.ik.numerical import _pose, solve_ik
 
@@ -119,8 +120,7 @@ def ik_all(
 
 
 def _search(robot, T, q_ref, seeds, seed) -> np.ndarray:
-    if not isinstance(seeds, (int, np.integer)) or seeds < 1:
-        raise InputError(f"seeds: expected a positive integer, got {seeds!r}")
+    check_count(seeds, name="seeds", lo=1)
     starts = robot.random_q(seeds, seed=seed)
     if q_ref is not None:
         starts = np.vstack([q_ref, starts])

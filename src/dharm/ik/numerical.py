@@ -8,6 +8,7 @@ import weakref
 
 import numpy as np
 
+from dharm.checks import check_count
 from dharm.errors import InputError
 from dharm.ik.result import IKResult
 from dharm.se3 import POSE_TOLERANCE, check_finite, check_pose
@@ -76,13 +77,9 @@ def check_options(tol_pos, tol_rot, mask, weights) -> np.ndarray:
 
 
 def _check_counts(restarts, max_iterations, seed, time_budget):
-    for name, v, lo in (
-        ("restarts", restarts, 0),
-        ("max_iterations", max_iterations, 1),
-        ("seed", seed, 0),
-    ):
-        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < lo:
-            raise InputError(f"{name}: expected an integer ≥ {lo}, got {v!r}")
+    check_count(restarts, name="restarts", lo=0)
+    check_count(max_iterations, name="max_iterations", lo=1)
+    check_count(seed, name="seed", lo=0)
     if time_budget is not None and (
         isinstance(time_budget, bool)
         or not isinstance(time_budget, (int, float))
@@ -108,7 +105,7 @@ def _has_closed_form(robot) -> bool:
 
 def _pose(T):
     # One pose is checked in compiled code (fast); the numpy check explains a failure.
-    if isinstance(T, np.ndarray) and T.shape == (4, 4) and T.dtype == np.float64:
+    if type(T) is np.ndarray and T.shape == (4, 4) and T.dtype == np.float64:
         if _kernels().pose_status(T, POSE_TOLERANCE) == 0:
             return T
     return check_pose(T, name="T")
@@ -137,6 +134,7 @@ def solve_ik(
     if not (
         restarts is RESTARTS
         and max_iterations is MAX_ITERATIONS
+        and type(seed) is int
         and seed == 0
         and time_budget is None
     ):
@@ -320,7 +318,9 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
     is kept only when it passes the same verification as any solution.
     """
     k = _kernels()
-    d = float(np.linalg.norm(T[:3, 3] - robot.F[0][:3, 3]))
+    gap = T[:3, 3] - robot.F[0][:3, 3]
+    big = float(np.abs(gap).max())  # scaled: the norm of (1e308, 1e308, 0) is no overflow
+    d = big * float(np.linalg.norm(gap / big)) if big > 0 else 0.0
     if d > robot.reach * (1 + 1e-9) and (w[:3] > 0).all():
         return (
             q,

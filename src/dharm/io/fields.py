@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import math
 import re
-import reprlib
 
 import numpy as np
 
+from dharm.checks import shown
 from dharm.errors import DharmError
 
 __all__ = [
@@ -43,18 +43,8 @@ MAX_LENGTH = 1e5
 #: Longest error message [characters].
 MAX_MESSAGE = 400
 
-_SHOW = reprlib.Repr()
-_SHOW.maxlevel = 2
-_SHOW.maxlist = _SHOW.maxtuple = _SHOW.maxdict = _SHOW.maxset = 6
-_SHOW.maxstring = _SHOW.maxother = 60
-_SHOW.maxlong = 40
 # A decimal number as URDF and XML Schema write it: no "1_0", "inf", "nan" or "0x10".
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-
-
-def shown(value) -> str:
-    """Return a short repr of `value` (deep or long values are cut with "...")."""
-    return _SHOW.repr(value)
 
 
 class Where:

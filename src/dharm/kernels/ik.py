@@ -317,6 +317,8 @@ def _solve_into(
     work = _workspace(n)
     q = np.empty(n)
     best = np.empty(n)
+    for i in range(n):
+        best[i] = q0[i]  # what comes back when every descent diverges (a target at 1e308)
     best_E = np.inf
     best_pos = np.inf
     best_ang = np.inf
@@ -354,7 +356,11 @@ def _solve_into(
             if not inside:
                 continue  # the free solution needs a joint outside its limits
         score = pos + ang
-        if ok or score < best_E:
+        finite = np.isfinite(score)
+        for i in range(n):
+            if not np.isfinite(q[i]):
+                finite = False
+        if finite and (ok or score < best_E):
             best_E = score
             best_pos = pos
             best_ang = ang

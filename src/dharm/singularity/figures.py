@@ -167,8 +167,9 @@ def watched_groups(robot, joints=None) -> tuple[tuple[str, ...], ...]:
 
     `joints` is None (the model's `robot.watched`), one group of names such as
     ``["J4", "J6"]``, or a list of groups such as ``[["J1", "J3"], ["J5", "J7"]]``; a
-    group is a pair or more (every two of its axes are compared). An empty list watches
-    nothing. Raises InputError naming an unknown joint and the valid names.
+    group is a pair or more (every two of its axes are compared). Raises InputError
+    naming an unknown joint and the valid names, and for an empty list (it would watch
+    nothing, and P would read 0 whatever the arm does).
     """
     if joints is None:
         return tuple(tuple(g) for g in robot.watched)
@@ -177,7 +178,10 @@ def watched_groups(robot, joints=None) -> tuple[tuple[str, ...], ...]:
         raise InputError(f"joints: expected {expected}, got {joints!r}")
     items = list(joints)
     if not items:
-        return ()
+        raise InputError(
+            f"joints: expected at least one group of ≥ 2 joint names such as "
+            f"{list(robot.joint_names[:2])}, got an empty list (P of no axes would be 0)"
+        )
     if all(isinstance(j, str) for j in items):
         groups = [items]
     elif all(not isinstance(g, str) and isinstance(g, (Sequence, np.ndarray)) for g in items):

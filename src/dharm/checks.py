@@ -1,0 +1,44 @@
+"""Edge validation shared by every module: counts and seeds, and values shown in messages.
+
+Array checks live beside the pose helpers (`dharm.se3.as_real_array`, `check_array`,
+`check_finite`); what is here needs nothing but the standard library, so any layer may
+import it.
+"""
+
+from __future__ import annotations
+
+import numbers
+import reprlib
+
+from dharm.errors import InputError
+
+__all__ = ["MAX_COUNT", "check_count", "check_seed", "shown"]
+
+#: Counts and seeds go to the kernels as 64-bit integers (a seed grows by one per round).
+MAX_COUNT = 2**63
+
+_SHOW = reprlib.Repr()
+_SHOW.maxlevel = 2
+_SHOW.maxlist = _SHOW.maxtuple = _SHOW.maxdict = _SHOW.maxset = 6
+_SHOW.maxstring = _SHOW.maxother = 60
+_SHOW.maxlong = 40
+
+
+def shown(value) -> str:
+    """Return a short repr of `value` for a message (deep or long values are cut with "...")."""
+    return _SHOW.repr(value)
+
+
+def check_count(value, *, name: str, lo: int = 0) -> int:
+    """Return `value` as an int in [lo, 2**63), or raise InputError naming `name`."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise InputError(f"{name}: expected an integer ≥ {lo}, got {shown(value)}")
+    v = int(value)
+    if v < lo or v >= MAX_COUNT:
+        raise InputError(f"{name}: expected an integer ≥ {lo} and below 2**63, got {v}")
+    return v
+
+
+def check_seed(seed, *, name: str = "seed") -> int | None:
+    """Return a random seed: None (fresh entropy) or an integer in [0, 2**63)."""
+    return None if seed is None else check_count(seed, name=name)
