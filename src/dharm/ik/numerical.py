@@ -389,7 +389,7 @@ def _singular_note(robot, q) -> str:
     pair = alignment(robot, q, p_min=th.p_warning)
     if pair:
         return f"; the closest configuration is near a singularity: {pair} line up"
-    smin = measures(robot, q, joints=[]).sigma_min
+    smin = measures(robot, q).sigma_min
     if smin <= th.sigma_warning:
         return f"; the closest configuration is near a singularity (σ_min {smin:.2g})"
     return ""

@@ -190,7 +190,7 @@ def _causes(robot, Qs, seed) -> list[tuple[int, ...]]:
             mask[s, list(sub)] = True
         # (configs, subsets, draws, n): the held joints from the config, the rest drawn.
         Q = np.where(mask[None, :, None, :], Qs[todo][:, None, None, :], draws[None, None])
-        ok = (measures(robot, Q, joints=[]).sigma_min <= VERIFIED).all(axis=2)
+        ok = (measures(robot, Q).sigma_min <= VERIFIED).all(axis=2)
         for t, k in enumerate(todo):
             hit = np.flatnonzero(ok[t])
             if hit.size:
