@@ -182,3 +182,23 @@ def test_dharm_map_runs_on_a_local_cluster(tmp_path):
         remote.fixed,
     )
     assert np.array_equal(remote.parallel_index, local.parallel_index)
+
+
+def test_dharm_check_runs_several_tasks_on_a_cluster(tmp_path):
+    import json
+    import subprocess
+
+    run = subprocess.run(
+        [sys.executable, "-m", "dharm", "check", "iiwa14_transfer", "humanoid7_insertion"]
+        + ["--json", "--dask", "local:2", "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=900,
+    )
+    assert run.returncode == 1, run.stderr  # one of the two is not safe
+    data = json.loads(run.stdout)
+    verdicts = {row["task"]: row["verdict"] for row in data["tasks"]}
+    assert verdicts["iiwa14_transfer"] == "safe" and verdicts["humanoid7_insertion"] != "safe"
+    assert data["all_safe"] is False
+    for row in data["tasks"]:
+        assert (tmp_path / row["task"] / "report.json").is_file()

@@ -9,7 +9,7 @@ from dharm.app.pipeline import CheckResult, run_check
 from dharm.app.task import Task, resolve_task
 from dharm.errors import InputError
 
-__all__ = ["FleetResult", "check_many", "resolve_task"]
+__all__ = ["FleetResult", "check_many"]
 
 
 @dataclass(frozen=True)
@@ -28,10 +28,11 @@ class FleetResult:
                     "task": r.task.name,
                     "source": str(r.task.source) if r.task.source else None,
                     "robot": r.task.robot.name,
-                    "verdict": _verdict(r),
-                    "exit_code": 0 if _verdict(r) == "safe" else 1,
+                    "verdict": r.verdict,
+                    "exit_code": 0 if r.safe else 1,
                     "peak_speed_ratio": float(tr.peak_speed_ratio),
                     "peak_pos_error_m": float(tr.peak_pos_error),
+                    "critical_seconds": float(r.judgement.critical_seconds),
                     "screen": r.screen.verdict,
                 }
             )
@@ -40,15 +41,11 @@ class FleetResult:
     @property
     def all_safe(self) -> bool:
         """True when every task's verdict is safe."""
-        return all(_verdict(r) == "safe" for r in self.results)
+        return all(r.safe for r in self.results)
 
     def __repr__(self) -> str:
-        safe = sum(_verdict(r) == "safe" for r in self.results)
+        safe = sum(r.safe for r in self.results)
         return f"FleetResult({len(self.results)} tasks, {safe} safe)"
-
-
-def _verdict(result: CheckResult) -> str:
-    return result.verdict if hasattr(result, "verdict") else ("safe" if result.safe else "unsafe")
 
 
 def check_many(tasks, client=None, *, progress: bool = False) -> FleetResult:

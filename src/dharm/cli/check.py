@@ -6,37 +6,44 @@ import sys
 
 import typer
 
-from dharm.cli._common import JSON, app, print_json
+from dharm.cli._common import DASK, JSON, app, on_cluster, print_json
 
 
 @app.command()
 def check(
-    task: str = typer.Argument(
+    tasks: list[str] = typer.Argument(
         None,
-        help="Built-in task name (see `dharm tasks`) or a task file (.yaml/.json); "
-        "default: the built-in iiwa14_transfer.",
+        help="Built-in task names (see `dharm tasks`) or task files (.yaml/.json); "
+        "default: the built-in iiwa14_transfer. Several tasks run as a fleet.",
     ),
     out: str = typer.Option(
-        None, "--out", help="Directory for report.json, trajectory CSV/ROS JSON and plots."
+        None,
+        "--out",
+        help="Directory for report.json, trajectory CSV/ROS JSON and plots "
+        "(one sub-folder per task for several).",
     ),
     as_json: bool = JSON,
+    dask: str = DASK,
 ) -> None:
     """Screen a planned Cartesian path for singularities, replan it, track it, judge it.
 
     Prints the verdict (safe / needs_guard / unsafe), the criteria that fail, advice and
     the plain pseudo-inverse baseline beside dharm's figures. Exit code 0 only when the
-    verdict is safe, 1 otherwise, 2 on bad input.
+    verdict is safe (for several tasks: every verdict), 1 otherwise, 2 on bad input.
     """
     from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
 
     from dharm.app import run_check, write_outputs
     from dharm.app.task import resolve_task
 
-    t = resolve_task(task)
     if out is not None:
         from dharm.io.atomic import check_folder
 
         check_folder(out)  # a bad --out fails now, not after the check's work
+    if len(tasks or []) > 1 or dask is not None:
+        _check_fleet(tasks or [None], out, as_json, dask)
+        return
+    t = resolve_task(tasks[0] if tasks else None)
     quiet = as_json or not sys.stderr.isatty()
     with Progress(
         SpinnerColumn(),
@@ -58,6 +65,51 @@ def check(
     else:
         _print_check(result, files)
     if not result.safe:
+        raise typer.Exit(1)
+
+
+def _check_fleet(names, out, as_json: bool, dask) -> None:
+    # Many tasks (here or on a Dask cluster): a table, one folder of outputs per task.
+    import pathlib
+
+    from dharm.app import write_outputs
+    from dharm.app.fleet import check_many
+
+    progress = not as_json and sys.stderr.isatty()
+    fleet = on_cluster(dask, lambda client: check_many(names, client, progress=progress))
+    files = {}
+    if out is not None:
+        used: set[str] = set()
+        for k, r in enumerate(fleet.results):
+            name = r.task.name if r.task.name not in used else f"{r.task.name}_{k + 1}"
+            used.add(name)
+            files[k] = write_outputs(r, pathlib.Path(out) / name)
+    rows = fleet.rows()
+    if as_json:
+        for k, row in enumerate(rows):
+            row["files"] = [str(f) for f in files.get(k, [])]
+        print_json({"tasks": rows, "all_safe": fleet.all_safe})
+    else:
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table("task", "robot", "verdict", "peak q̇/q̇max", "pos. error [mm]", "critical [s]")
+        for row in rows:
+            table.add_row(
+                row["task"],
+                row["robot"],
+                row["verdict"],
+                _fmt(row["peak_speed_ratio"]),
+                _fmt(row["peak_pos_error_m"], 1e3),
+                f"{row['critical_seconds']:.3f}",
+            )
+        Console().print(table)
+        safe = sum(r.safe for r in fleet.results)
+        print(f"{safe} of {len(rows)} tasks safe")
+        for paths in files.values():
+            for f in paths:
+                print(f"wrote {f}")
+    if not fleet.all_safe:
         raise typer.Exit(1)
 
 
