@@ -146,3 +146,27 @@ def test_info_lists_pairs_and_how_they_were_found(tmp_path, monkeypatch, capsys)
     assert code == 0
     assert data["watched"] == [["J4", "J6"]] and data["watched_origin"] == "geometry"
     assert data["watched_found"][0]["condition"].startswith("J5 = 0")
+
+
+def test_ik_failure_names_the_aligned_pair():
+    # 2 cm beyond the stretched elbow of an LWR 4: unreachable, closest at J4 ≈ 0.
+    robot = dharm.load("lwr4")
+    q = np.array([0.3, 0.5, 0.2, 0.0, 0.3, 0.8, 0.2])
+    T = robot.fk(q)
+    out = T[:3, 3] - robot.F[0][:3, 3]
+    T[:3, 3] += 0.02 * out / np.linalg.norm(out)
+    res = robot.ik(T, q0=q, method="numerical", restarts=2)
+    assert not res.success
+    assert "near a singularity: J3 ∥ J5" in res.reason
+
+
+def test_screen_reason_names_the_aligned_pair():
+    from dharm.motion.screening import screen_joints
+
+    robot = dharm.Robot.from_dh(ur5_table())  # pairs found from the geometry
+    t = np.linspace(0.0, 1.0, 50)
+    q = np.tile([0.3, -1.0, 1.2, 0.4, 0.0, 0.7], (50, 1))
+    q[:, 4] = np.linspace(-0.3, 0.3, 50)  # the wrist crosses J5 = 0
+    report = screen_joints(robot, t, q)
+    assert report.verdict == "unsafe"
+    assert any("where J4 ∥ J6 (P 0.99" in r and "line up" in r for r in report.reasons)

@@ -9,7 +9,8 @@ the joints that set the alignment, so the arm cannot leave it by self-motion).
 Found in three steps, cheapest first, all on a few batch evaluations of the chain:
 
 1. Structure: the joint axes at a few random configurations. Pairs parallel at all of
-   them are parallel by construction; pairs at a fixed angle can never line up. Axes
+   them are parallel by construction; pairs at a fixed angle can never line up; pairs
+   with more than `MAX_BETWEEN` rotating joints between them are not tried. Axes
    parallel by construction form classes, and one pair per two classes is enough (P is
    the same for every pair of the two classes): the one with the fewest joints between.
 2. Alignment: for each remaining pair, a damped Gauss-Newton descent on the joints
@@ -46,6 +47,10 @@ RANK_LOST = 1e-7
 SPENT = 1e-6
 #: Parallel axes this close (a share of the reach) nearly coincide: watched.
 NEAR = 0.03
+#: Pairs lined up by more rotating joints than this are not tried: on the arms tried
+#: (6 and 7 axes, DH and URDF) no such pair costs anything where the nearer pairs do
+#: not, and the bound keeps a long chain (a whole humanoid) from costing seconds.
+MAX_BETWEEN = 3
 _ITERATIONS = 60
 
 RANK, REDUNDANCY = "rank", "redundancy"
@@ -262,6 +267,8 @@ def _candidates(n, parallel, fixed, revolute):
                 continue
             mask = np.zeros(n, bool)
             mask[i + 1 : j] = revolute[i + 1 : j] & ~parallel[j, i + 1 : j]
+            if mask.sum() > MAX_BETWEEN:
+                continue
             key = (min(cls[i], cls[j]), max(cls[i], cls[j]))
             rank = (int(mask.sum()), j - i)
             if key not in best or rank < best[key][0]:
