@@ -123,3 +123,21 @@ def test_compare_refuses_different_arms():
         compare(dharm.load("ur5"), dharm.load("ur5"), samples=-1)
     with pytest.raises(dharm.ShapeError):
         compare(dharm.load("ur5"), dharm.load("ur5"), Q=[0.1, 0.2])
+
+
+def test_compare_finds_the_base_and_tool_between_two_models():
+    r = dharm.load("ur5")
+    base = dharm.se3.pose([0.1, 0.2, 0.3], rpy=[0.1, 0.2, 0.3])
+    tool = dharm.se3.pose([0, 0.02, 0.1], rpy=[0, 0.4, 1])
+    moved = dharm.Robot.from_dh(r.dh.rows, base=base, tool=tool, qlim=r.qlim)
+    rep = compare(r, moved, samples=3)
+    assert rep.geometry_same and not rep.same and not rep.causes
+    assert np.allclose(rep.base_offset, base, atol=1e-12) and np.allclose(
+        rep.tool_offset, tool, atol=1e-12
+    )
+    assert "tool_offset xyz [0.000 20.000 100.000] mm" in str(rep)
+    urdf = dharm.Robot.from_urdf(
+        ROBOTS / "panda_description/urdf/panda.urdf", tip_link="panda_hand_tcp"
+    )
+    hand = compare(dharm.load("panda"), urdf, samples=3).tool_offset
+    assert hand[2, 3] == pytest.approx(0.1034, abs=1e-9)  # the Panda hand's TCP, 103.4 mm out

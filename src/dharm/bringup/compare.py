@@ -43,7 +43,9 @@ class CompareReport:
     `labels` (k,) name the configurations `Q` (k, n) compared; `pos_error` (k,) [m] and
     `rot_error` (k,) [rad] are the tool pose differences there. `rows_a`, `rows_b` (n, 4):
     the axis-geometry rows of each model, `invariant` (n, 4) which entries do not depend
-    on base and tool. `causes`: likely causes, row by row.
+    on base and tool. `causes`: likely causes, row by row. When the axes agree,
+    `base_offset` and `tool_offset` (4, 4) are the constant transforms with
+    ``b.fk(q) = base_offset · a.fk(q) · tool_offset`` (None otherwise).
     """
 
     a: object
@@ -56,6 +58,8 @@ class CompareReport:
     rows_b: np.ndarray
     invariant: np.ndarray
     causes: tuple[Cause, ...]
+    base_offset: np.ndarray | None = None
+    tool_offset: np.ndarray | None = None
 
     @property
     def geometry_same(self) -> bool:
@@ -91,10 +95,42 @@ class CompareReport:
                 "joint axes: same geometry"
                 + ("" if self.same else "; the poses differ by a base or tool transform")
             )
+            if not self.same and self.base_offset is not None:
+                lines.append(
+                    f"  b = base_offset · a · tool_offset, base_offset {_xyz_rpy(self.base_offset)}"
+                )
+                lines.append(f"  {'':33}tool_offset {_xyz_rpy(self.tool_offset)}")
         else:
             lines.append("joint axes differ (up to base and tool):")
         lines += [f"  {c}" for c in self.causes]
         return "\n".join(lines)
+
+
+def _xyz_rpy(T) -> str:
+    from dharm.se3 import as_xyz_rpy
+
+    xyz, rpy = as_xyz_rpy(T, degrees=True)
+    xyz, rpy = np.round(xyz, 12) + 0.0, np.round(rpy, 9) + 0.0  # no "-0.000"
+    return f"xyz [{' '.join(f'{v * 1e3:.3f}' for v in xyz)}] mm, rpy [{' '.join(f'{v:.3f}' for v in rpy)}]°"
+
+
+def _offsets(a, b, Qs):
+    # With the axes alike, the two models differ only in their first and last DH frames:
+    # b's first frame is a's moved by a constant, and so is its last one.
+    from dharm.dh import dh_transform
+    from dharm.se3 import inverse
+    from dharm.todh import dh_frames
+
+    Da, Db = dh_frames(a), dh_frames(b)
+    ra, rb = line_rows(a), line_rows(b)
+    first = dh_transform(rb[0, 0] - ra[0, 0], rb[0, 1] - ra[0, 1], 0.0, 0.0)
+    last = dh_transform(rb[-1, 0] - ra[-1, 0], rb[-1, 1] - ra[-1, 1], 0.0, 0.0)
+    X = Db[0] @ first @ inverse(Da[0])
+    tool_a = inverse(Da[-1]) @ a.fk(np.zeros(a.n))
+    tool_b = inverse(Db[-1]) @ b.fk(np.zeros(b.n))
+    Y = inverse(tool_a) @ last @ tool_b
+    err = float(np.abs(X @ a.fk(Qs) @ Y - b.fk(Qs)).max())
+    return (X, Y) if err < 1e-9 * max(1.0, b.reach) else (None, None)
 
 
 def _wrap(x):
@@ -261,4 +297,7 @@ def compare(a, b, *, Q=None, samples: int = 20, seed: int = 0) -> CompareReport:
                     f"{field} differs by {value} (a − b, DH of the axes)",
                 )
             )
-    return CompareReport(a, b, tuple(labels), Qs, dp, dr, rows_a, rows_b, mask, tuple(causes))
+    X = Y = None
+    if not causes:
+        X, Y = _offsets(a, b, Qs)
+    return CompareReport(a, b, tuple(labels), Qs, dp, dr, rows_a, rows_b, mask, tuple(causes), X, Y)
