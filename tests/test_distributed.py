@@ -202,3 +202,14 @@ def test_dharm_check_runs_several_tasks_on_a_cluster(tmp_path):
     assert data["all_safe"] is False
     for row in data["tasks"]:
         assert (tmp_path / row["task"] / "report.json").is_file()
+
+
+def test_a_learned_ik_data_set_made_on_the_cluster_is_identical(client):
+    from dharm.learn import make_dataset
+
+    robot = dharm.load("panda")
+    local = make_dataset(robot, 3000, seed=7, augment=1, chunk=1000)
+    remote = make_dataset(robot, 3000, seed=7, augment=1, chunk=1000, client=client)
+    for name in ("T", "q_current", "q"):
+        assert np.array_equal(getattr(local, name), getattr(remote, name)), name
+    assert local.info == remote.info

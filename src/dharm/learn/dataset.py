@@ -139,6 +139,18 @@ def _finish(robot, T, qc, q, *, pose_noise, augment, jitter, p_max, rng):
     return T, qc, q, int((~keep).sum())
 
 
+def _chunk_samples(robot, m: int, seeds, q_home, options):
+    # m samples: targets, current configurations, answers from one descent from q_home.
+    T = robot.fk(robot.random_q(m, seed=seeds[0]))
+    qc = robot.random_q(m, seed=seeds[1])
+    res = robot.ik(T, q_home, restarts=0, method="numerical")
+    ok = np.asarray(res.success)
+    q = res.q[ok]
+    # The pose of the answer itself (within 1e-6 of the drawn one).
+    part = _finish(robot, robot.fk(q), qc[ok], q, rng=np.random.default_rng(seeds[2]), **options)
+    return (*part, int((~ok).sum()))
+
+
 def _progress(enabled: bool, what: str, total: int):
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
@@ -181,6 +193,7 @@ def make_dataset(
     chunk: int = 50_000,
     progress: bool = False,
     out=None,
+    client=None,
 ) -> Dataset:
     """Return a Monte-Carlo data set of about `n` samples for `robot`'s learned IK.
 
@@ -193,7 +206,9 @@ def make_dataset(
     whose answer has P > `p_max` are dropped; `pose_noise` (position [m], rotation
     [rad], e.g. `SEED_POSE_NOISE`) perturbs the input poses only. Work runs in chunks of
     `chunk` samples, with a rich progress bar when `progress`. `out`: a path to save
-    the set to (.npz). `info` counts what was kept and dropped.
+    the set to (.npz). `info` counts what was kept and dropped. `client`: a
+    ``dask.distributed.Client`` (see `dharm.distributed`): the chunks run on its workers
+    and the set is identical to a local run with the same seed.
     """
     n = _check_count(n, "n", 1)
     chunk = _check_count(chunk, "chunk", 1)
@@ -204,33 +219,34 @@ def make_dataset(
         raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
     rng = np.random.default_rng(seed)
     q_home = home(robot, seed=seed)
-    parts, dropped, failed = [], 0, 0
-    bar, task = _progress(progress, f"data set {robot.name}", n)
-    with bar:
-        for start in range(0, n, chunk):
-            m = min(chunk, n - start)
-            T = robot.fk(robot.random_q(m, seed=rng.integers(2**63)))
-            qc = robot.random_q(m, seed=rng.integers(2**63))
-            res = robot.ik(T, q_home, restarts=0, method="numerical")
-            ok = np.asarray(res.success)
-            failed += int((~ok).sum())
-            q = res.q[ok]
-            # The pose of the answer itself (within 1e-6 of the drawn one).
-            parts.append(
-                _finish(
-                    robot,
-                    robot.fk(q),
-                    qc[ok],
-                    q,
-                    pose_noise=noise,
-                    augment=augment,
-                    jitter=jitter,
-                    p_max=p_max,
-                    rng=rng,
-                )
-            )
-            dropped += parts[-1][3]
-            bar.advance(task, m)
+    # Each chunk draws from its own seeds, so a chunk gives the same samples wherever it runs.
+    spans = [(start, min(chunk, n - start)) for start in range(0, n, chunk)]
+    seeds = rng.integers(2**63, size=(len(spans), 3))
+    options = dict(pose_noise=noise, augment=augment, jitter=jitter, p_max=p_max)
+    args = [
+        (robot, m, tuple(int(x) for x in seeds[k]), q_home, options)
+        for k, (_, m) in enumerate(spans)
+    ]
+    if client is not None:
+        from dharm.distributed.chunks import run_chunks
+
+        parts = run_chunks(
+            client,
+            _chunk_samples,
+            args,
+            label=f"data set {robot.name}",
+            describe=lambda k: f"samples {spans[k][0]}–{spans[k][0] + spans[k][1] - 1}",
+            progress=progress,
+        )
+    else:
+        parts = []
+        bar, task = _progress(progress, f"data set {robot.name}", n)
+        with bar:
+            for a in args:
+                parts.append(_chunk_samples(*a))
+                bar.advance(task, a[1])
+    dropped = sum(p[3] for p in parts)
+    failed = sum(p[4] for p in parts)
     T, qc, q = (np.concatenate([p[i] for p in parts]) for i in range(3))
     info = {
         "source": "monte-carlo",
