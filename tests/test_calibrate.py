@@ -173,3 +173,11 @@ def test_identify_on_arms_not_tuned_for(arm):
     worst = _worst_recovery(nominal, rows - nominal.dh.rows, res)
     assert worst["angle"] < 0.05 * DEG and worst["length"] < 1e-4, worst
     assert res.holdout_rms_after < 1.3 * NOISE * math.sqrt(3)
+
+
+def test_identify_warns_when_the_poses_barely_move_the_arm():
+    nominal, true, _, rng = _perturbed()
+    Q = nominal.random_q(1, seed=0) + rng.normal(0, 0.01, (40, 6))  # all within ~1° of one pose
+    with pytest.warns(CalibrationWarning, match="poorly determined"):
+        res = identify(nominal, Q, true.fk(Q)[:, :3, 3])
+    assert res.condition > 1e4 and len(res.dropped) > 11

@@ -24,9 +24,13 @@ def test_builtin_models_have_no_scale_jump(name):
     assert not [f for f in dharm.load(name).check() if "neighbours" in f.message]
 
 
-def test_old_module_names_still_import():
-    from dharm.model_check import check_robot
-    from dharm.verify import verify
+def test_verify_passes_on_a_good_table():
+    from dharm.diagnostics import verify
 
-    r = dharm.Robot.from_dh(ur5_table())
-    assert check_robot(r) == [] and all(c.passed for c in verify(r))
+    checks = verify(dharm.Robot.from_dh(ur5_table()))
+    assert [c.name for c in checks] == [
+        "jacobian vs finite differences",
+        "link transforms multiply to fk",
+        "single-joint sweeps are circles",
+    ]
+    assert all(c.passed for c in checks)

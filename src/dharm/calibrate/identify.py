@@ -21,7 +21,7 @@ from dharm.se3 import check_array, check_pose
 
 #: A parameter whose Jacobian column is this close (relative) to the span of the ones
 #: kept before it cannot be identified from the data.
-RANK_TOL = 1e-6
+RANK_TOL = 1e-4
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,0 @@
-"""Moved to `dharm.diagnostics` (model findings and self-checks in one module)."""
-
-from dharm.diagnostics import VerifyResult, verify
-
-__all__ = ["VerifyResult", "verify"]
