@@ -111,10 +111,17 @@ def test_batch_equals_single_for_large_angles(robot, scale):
     _assert_batch_equals_loop(robot, Q)
 
 
-def test_large_angle_blocks_use_the_single_kernel_exactly(robot):
+#: A few units in the last place of 1: how far two compilations of one formula may part.
+ULPS = 4 * np.finfo(np.float64).eps
+
+
+def test_large_angle_blocks_use_the_single_kernel(robot):
     # A block with one revolute value beyond Q_FAST (or exactly at it, just past it) runs
-    # the single kernel configuration by configuration: the same bits. Other blocks of
-    # the same batch stay on the block path and still agree to rounding.
+    # the single kernel configuration by configuration. Other blocks of the same batch
+    # stay on the block path and still agree to rounding. "The same code" is not "the
+    # same bits": LLVM may fuse multiply-adds differently where the single kernel is
+    # inlined into the batch loop, and did on one machine (2.2e-16 apart), so the slow
+    # blocks are held to a few ulp, far tighter than the block path's polynomial.
     B = chain.B
     Q = _random_q(robot, 3 * B + 5, 4 * math.pi, seed=7)
     revolute = int(np.flatnonzero(~_prismatic(robot))[0])
@@ -125,9 +132,10 @@ def test_large_angle_blocks_use_the_single_kernel_exactly(robot):
     for fn, kw in ((robot.fk, {}), (robot.jacobian, {}), (robot.jacobian, {"frame": "tool"})):
         batch = fn(Q, **kw)
         loop = _loop(fn, Q, **kw)
-        np.testing.assert_array_equal(batch[slow], loop[slow])
+        assert np.abs(batch[slow] - loop[slow]).max() <= ULPS * max(1.0, np.abs(loop).max())
         assert np.abs(batch - loop).max() <= (POSE_TOL if fn is robot.fk else JAC_TOL)
-    np.testing.assert_array_equal(robot.joint_frames(Q)[slow], _loop(robot.joint_frames, Q)[slow])
+    frames, frames_loop = robot.joint_frames(Q)[slow], _loop(robot.joint_frames, Q)[slow]
+    assert np.abs(frames - frames_loop).max() <= ULPS * max(1.0, np.abs(frames_loop).max())
 
 
 def test_prismatic_joint_translates_the_tool_in_a_batch():

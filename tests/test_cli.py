@@ -35,7 +35,7 @@ def test_info_passes_self_checks(monkeypatch, capsys):
     code, out, _ = run(monkeypatch, capsys, "info", "humanoid7", "--json")
     data = json.loads(out)
     assert code == 0 and data["n"] == 7
-    assert all(c["passed"] for c in data["self_checks"])
+    assert len(data["self_checks"]) >= 3 and all(c["passed"] for c in data["self_checks"])
     assert ["J3", "J5"] in data["watched"]
 
 

@@ -63,6 +63,7 @@ def test_no_false_success():
     wide[outside] = rng.uniform(-np.pi, np.pi, (outside.sum(), robot.n))
     T[outside] = robot.fk(wide[outside])
     res = robot.ik(T, restarts=5)
+    assert far.sum() >= 10 and res.success.sum() >= 10  # neither check below is vacuous
     assert not res.success[far].any()
     assert verified(robot, T[res.success], res.q[res.success]).all()
     assert all("unreachable" in r for r in res.reason[far])
@@ -97,12 +98,32 @@ def test_position_only_mask():
     assert res.success and res.pos_error <= 1e-6
 
 
-def test_weights_shift_accuracy_between_axes():
+def test_a_mask_drops_the_axes_a_planar_arm_cannot_serve():
     robot = dharm.load("planar3")
     T = pose([1.5, 1.0, 0.0], rpy=[0, 0, 0.3])
     res = robot.ik(T, mask=[1, 1, 0, 0, 0, 1])
     assert res.success
     assert pose_error(robot.fk(res.q), T)[0] <= 1e-6
+
+
+def test_weights_shift_accuracy_between_axes():
+    # A 2R arm serves x and y but not also the tool's heading: the weights decide which
+    # gives way, and by how much.
+    robot = dharm.Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 1.0, 0]], qlim=[[-3, 3], [-3, 3]])
+    T = pose([1.2, 0.8, 0.0], rpy=[0, 0, 1.6])
+    errors = {}
+    for name, w in (
+        ("position", [1, 1, 0, 0, 0, 0.01]),
+        ("even", [1, 1, 0, 0, 0, 1]),
+        ("heading", [0.01, 0.01, 0, 0, 0, 1]),
+    ):
+        res = robot.ik(T, [0.2, 0.5], weights=w, restarts=5)
+        assert not res.success and np.isfinite(res.q).all()
+        errors[name] = pose_error(robot.fk(res.q), T)
+    pos = [errors[k][0] for k in ("position", "even", "heading")]
+    rot = [errors[k][1] for k in ("position", "even", "heading")]
+    assert pos[0] < pos[1] < pos[2] and rot[0] > rot[1] > rot[2]
+    assert pos[0] < 0.05 * pos[2] and rot[2] < 0.05 * rot[0]  # a 100:1 weight is felt
 
 
 def test_near_singular_elbow_targets_meet_tight_tolerance():
@@ -115,13 +136,11 @@ def test_near_singular_elbow_targets_meet_tight_tolerance():
 
 def test_time_budget_stops_restarts():
     """A target blocked by the limits keeps drawing restarts until the budget is spent."""
-    import time
-
     robot = dharm.Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 1.0, 0]], qlim=[[-0.1, 0.1], [0.5, 1.0]])
     T = dharm.Robot.from_dh([[0, 0, 1.0, 0], [0, 0, 1.0, 0]]).fk([1.0, 0.2])
-    start = time.perf_counter()
+    # Ten million restarts would take minutes; the budget stops the rounds (no wall-time
+    # assertion: the count of restarts spent shows it stopped early).
     res = robot.ik(T, mask=[1, 1, 0, 0, 0, 0], restarts=10**7, time_budget=0.05)
-    assert time.perf_counter() - start < 2.0
     assert not res.success and 0 < res.restarts < 10**7 and "time budget" in res.reason
 
 

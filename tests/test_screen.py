@@ -93,6 +93,7 @@ def test_start_outside_the_limits_is_refused():
 def test_offset_replan_deviates_by_the_offset():
     robot, path, q0 = wrist_crossing()
     res = replan(robot, path, q0, strategy="offset", offset=0.0005)
+    assert len(res.candidates) == 2  # both signs along the tool z axis
     assert all(abs(c.deviation - 0.0005) < 1e-12 for c in res.candidates)
 
 
@@ -170,10 +171,14 @@ def test_a_nullspace_plan_is_what_the_check_executes():
         "strategy": "nullspace",
     }
     result = run_check(task_from_dict(data, where="test"))
-    if result.replan is not None and result.replan.strategy == "nullspace":
-        traj = result.trajectory
-        assert traj.controller == "nullspace plan"
-        assert traj.peak_pos_error <= 1e-6 and np.array_equal(traj.q, result.replan.q)
-    else:
-        assert result.trajectory.controller == "guarded"
-    assert np.isfinite(result.trajectory.q).all()
+    # The start holds J2 near 0 (J1 ∥ J3 close): the plain plan fails its screen, and
+    # the self-motion plan keeps the tool on the path within the joint speed limits,
+    # so it is the trajectory the check executes, as planned.
+    assert not result.screen.safe
+    plan = result.replan
+    assert plan is not None and plan.strategy == "nullspace"
+    assert (plan.report.speed_ratio <= 1.0).all()
+    assert plan.report.measures.parallel_index.max() < result.screen.measures.parallel_index.max()
+    traj = result.trajectory
+    assert traj.controller == "nullspace plan"
+    assert traj.peak_pos_error <= 1e-6 and np.array_equal(traj.q, plan.q)

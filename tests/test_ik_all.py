@@ -1,0 +1,104 @@
+"""robot.ik_all: every distinct verified solution of one target, nearest the reference first."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dharm
+from dharm.ik.multi import fold_turns
+from dharm.se3 import pose_error
+
+
+def _wrapped(robot, d):
+    revolute = np.array([t == "revolute" for t in robot.joint_types])
+    return np.where(revolute, (d + np.pi) % (2 * np.pi) - np.pi, d)
+
+
+@pytest.mark.parametrize("name", ["ur5", "puma560", "example6", "panda"])
+def test_every_row_is_a_distinct_verified_solution_and_the_original_is_among_them(name):
+    robot = dharm.load(name)
+    rng = np.random.default_rng(3)
+    for q in robot.random_q(4, seed=int(rng.integers(1000))):
+        T = robot.fk(q)
+        Q = robot.ik_all(T, q)
+        assert Q.ndim == 2 and Q.shape[1] == robot.n and len(Q) >= 1
+        pos, rot = pose_error(robot.fk(Q), np.broadcast_to(T, (len(Q), 4, 4)))
+        assert pos.max() < 1e-8 and rot.max() < 1e-8
+        assert robot.within_limits(Q).all()
+        gaps = np.abs(Q[:, None] - Q[None]).max(axis=2) + np.eye(len(Q)) * 10
+        assert gaps.min() > 1e-6  # distinct rows
+        # The reference itself is a solution: it comes first (distance 0, or a twin of it).
+        assert np.abs(Q[0] - q).max() < 1e-6
+        d = np.linalg.norm(Q - q, axis=1)
+        assert np.all(np.diff(d) >= -1e-12)
+
+
+@pytest.mark.parametrize(
+    "q, count",
+    [
+        (np.radians([29.387, -80.738, -118.048, -71.214, 90.0, -60.613]), 8),
+        (np.array([0.3, -1.1, 1.2, -1.6, 0.9, 0.4]), 4),  # the other wrist cannot close
+    ],
+)
+def test_a_ur_arm_closed_form_agrees_with_a_wide_search(q, count):
+    robot = dharm.load("ur5")
+    T = robot.fk(q)
+    Q = robot.ik_all(T)
+    distinct, copies = fold_turns(robot, Q)
+    assert len(distinct) == count and sum(len(c) for c in copies) == len(Q)
+    for d, group in zip(distinct, copies, strict=True):
+        assert np.array_equal(group[0], d)
+        assert np.abs(_wrapped(robot, group - d)).max() < 1e-9  # copies differ by 2π only
+    searched, _ = fold_turns(robot, robot.ik_all(T, method="numerical", seeds=300), tol=1e-5)
+    assert len(searched) == count
+    for s in searched:  # every solution the search finds, the closed form has
+        assert np.abs(_wrapped(robot, distinct - s)).max(axis=1).min() < 1e-6
+    # Nearest the zero configuration first when no reference is given.
+    norms = np.linalg.norm(Q, axis=1)
+    assert np.all(np.diff(norms) >= -1e-12)
+
+
+def test_an_unreachable_target_has_no_solution():
+    robot = dharm.load("ur5")
+    T = np.eye(4)
+    T[:3, 3] = [3.0, 0, 0]
+    assert robot.ik_all(T).shape == (0, 6)
+    assert fold_turns(robot, robot.ik_all(T))[0].shape == (0, 6)
+
+
+def test_joint_weights_reorder_the_solutions():
+    robot = dharm.load("ur5")
+    q = np.array([0.3, -1.1, 1.2, -1.6, 0.9, 0.4])
+    ref = np.zeros(6)
+    plain = robot.ik_all(robot.fk(q), ref)
+    heavy = robot.ik_all(robot.fk(q), ref, joint_weights=[100, 1, 1, 1, 1, 1])
+    assert sorted(map(tuple, plain)) == sorted(map(tuple, heavy))
+    w = np.array([100, 1, 1, 1, 1, 1.0])
+    d = np.sqrt(((heavy - ref) ** 2 * w).sum(axis=1))
+    assert np.all(np.diff(d) >= -1e-12)
+
+
+def test_a_redundant_arm_gets_a_sample_of_its_solutions():
+    robot = dharm.load("lwr4")
+    q = np.array([0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1])
+    Q = robot.ik_all(robot.fk(q), q)
+    assert len(Q) >= 8
+    pos, rot = pose_error(robot.fk(Q), np.broadcast_to(robot.fk(q), (len(Q), 4, 4)))
+    assert pos.max() < 1e-8 and rot.max() < 1e-8
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"method": "closed"}, "method"),
+        ({"seeds": 0, "method": "numerical"}, "seeds"),
+        ({"joint_weights": [1, 1]}, "joint_weights"),
+    ],
+)
+def test_bad_options_are_input_errors(kwargs, words):
+    robot = dharm.load("ur5")
+    with pytest.raises(dharm.InputError, match=words):
+        robot.ik_all(robot.fk(np.zeros(6)), np.zeros(6), **kwargs)
+    with pytest.raises(dharm.InputError, match="one target"):
+        robot.ik_all(np.stack([np.eye(4)] * 2))
