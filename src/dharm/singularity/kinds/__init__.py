@@ -50,6 +50,12 @@ class Scene:
         """An axis pair in words ("J4 ∥ J6")."""
         return f"{self.robot.joint_names[i]} ∥ {self.robot.joint_names[j]}"
 
+    @property
+    def wrist_from(self) -> int:
+        """Index of the first wrist joint: the last three of 6 or more, the last two of fewer."""
+        n = self.robot.n
+        return n - 3 if n >= 6 else max(n - 2, 1)
+
     def between(self, i: int, j: int) -> tuple[int, ...]:
         """The revolute joints strictly between i and j (those that line the two up)."""
         return tuple(k for k in range(i + 1, j) if self.robot.joint_types[k] == "revolute")

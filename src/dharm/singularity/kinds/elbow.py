@@ -46,8 +46,7 @@ class Elbow:
     name = "elbow"
 
     def read(self, scene: Scene, left: tuple[int, ...]) -> Reading | None:
-        n = scene.robot.n
-        if len(left) != 1 or not 0 < left[0] < n - 3:
+        if len(left) != 1 or not 0 < left[0] < scene.wrist_from:
             return None
         m = left[0]
         how = stretch(scene, m)
