@@ -36,7 +36,9 @@ class Advice:
 
     kind: "shift" (move the whole path / workpiece), "slower", "tolerance", "model",
     "accept"; text: the advice in words; shift (3,) [m] in base axes for kind "shift"
-    (else None); confirmed: a screen of the changed task passed (None: not screened).
+    (else None); confirmed: a screen of the changed task passed (None: not screened);
+    figures: the confirming screen's headline figures (shift_mm, peak_parallel_index,
+    min_sigma_min), or None.
     """
 
     kind: str
@@ -67,11 +69,18 @@ def shifted(path: Path, shift, *, every: int = 1) -> Path:
     return Path(t=path.t[idx], poses=poses, twists=path.twists[idx], dt=dt)
 
 
+#: A start configuration moved by more than this [rad, m] onto the shifted path is another
+#: IK branch, not the same arm posture: that shift does not count.
+SAME_BRANCH = 0.5
+
+
 def _clear(robot, path: Path, q_start, th: Thresholds, shift, every: int):
-    # Screen the shifted path from the start configuration moved onto its first pose.
+    # Screen the shifted path from the start configuration moved onto its first pose:
+    # the ScreenReport when it has no critical sample and no jump, False when it has,
+    # None when the shifted start is out of reach.
     p = shifted(path, shift, every=every)
     start = robot.ik(p.poses[0], q_start, restarts=0)
-    if not start.success or np.abs(start.q - q_start).max() > 0.5:
+    if not start.success or np.abs(start.q - q_start).max() > SAME_BRANCH:
         return None
     try:
         rep = screen(robot, p, start.q, thresholds=th, max_warning_fraction=1.0)
@@ -81,11 +90,26 @@ def _clear(robot, path: Path, q_start, th: Thresholds, shift, every: int):
     return rep if ok else False
 
 
-def smallest_shift(robot, path: Path, q_start, q_worst, k_worst: int, th: Thresholds, cause: str):
-    """Return (shift (3,) [m], screen of the full shifted path) or None.
+def smallest_shift(
+    robot,
+    path: Path,
+    q_start: np.ndarray,
+    q_worst: np.ndarray,
+    k_worst: int,
+    th: Thresholds,
+    cause: str,
+) -> tuple[np.ndarray, object] | None:
+    """Return the smallest found shift of the whole path that keeps it out of the critical zone.
 
-    The directions tried are the `DIRECTIONS` best escape directions at sample k_worst
-    (configuration q_worst) by `cause` ("parallel_index" or "sigma_min").
+    Args:
+        robot: the arm; path: the task's path; q_start (n,) its start configuration.
+        q_worst (n,), k_worst: the configuration and sample index where it is worst.
+        th: the thresholds of the critical zone.
+        cause: "parallel_index" or "sigma_min", the measure the escape directions improve.
+
+    Returns:
+        (shift (3,) [m] in base axes, the ScreenReport of the full shifted path), or None
+        when no shift up to `SHIFTS[-1]` along the `DIRECTIONS` best escape directions works.
     """
     from dharm.singularity.escapes import escape
 
@@ -127,7 +151,7 @@ def smallest_shift(robot, path: Path, q_start, q_worst, k_worst: int, th: Thresh
     return None
 
 
-def direction_words(robot, q, d) -> str:
+def direction_words(robot, q: np.ndarray, d: np.ndarray) -> str:
     """Return a direction (3,) in words: towards/away from the shoulder, up/down, or axes."""
     F = robot.joint_frames(q)
     p_tool = robot.fk(q)[:3, 3]
@@ -146,7 +170,16 @@ def direction_words(robot, q, d) -> str:
 
 
 def advise(task, judgement, trajectory, screen_report, replan_result) -> tuple[Advice, ...]:
-    """Return concrete changes that would make `task` pass, for each failing criterion."""
+    """Return concrete changes that would make `task` pass, for its failing criteria.
+
+    Args:
+        task: the `Task`; judgement: its `Judgement`; trajectory: the executed
+        `Trajectory`; screen_report: the original plan's `ScreenReport`; replan_result:
+        the `ReplanResult` or None.
+
+    Returns:
+        The advice, most useful first (empty for a safe verdict).
+    """
     out: list[Advice] = []
     if judgement.verdict == "safe":
         return ()

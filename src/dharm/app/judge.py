@@ -179,8 +179,18 @@ def judge(
     accept: Accept | None = None,
     findings=(),
 ) -> Judgement:
-    """Return the verdict on the executed trajectory `traj` of a task whose path has
-    poses `task_poses` (N, 4, 4); `findings` are the model's `Robot.check` findings."""
+    """Return the verdict on an executed trajectory, with every criterion it rests on.
+
+    Args:
+        robot: the arm; traj: the joint trajectory that would be executed.
+        task_poses (N, 4, 4): the task's own path (before any replanning).
+        thresholds: where the critical zone starts; tolerances, accept: the task's
+            (defaults: `Tolerances()`, `Accept()`).
+        findings: the model's `Robot.check` findings.
+
+    Returns:
+        A `Judgement`: verdict "safe" | "needs_guard" | "unsafe" (see the module doc).
+    """
     tol = tolerances or Tolerances()
     acc = accept or Accept()
     states, warn_s, crit_s = exposure(traj, thresholds)

@@ -20,6 +20,10 @@
 #   (0.046 m down), past 0.99 at t = 5.04 s (0.096 m down), 0.995 at the end;
 #   sigma_min 0.040 at the start, below 0.02 at t = 4.71 s (0.091 m down), 0.0115 at
 #   the end (condition 46 -> 159). Screening should flag the insertion.
+# - no replanning can undo that alignment on this path (self-motion does not bend the
+#   elbow, a detour moves the pack off its slot axis): `dharm check humanoid7_insertion`
+#   reports it not safe (about 0.9 s past P 0.99) and advises moving the slot about
+#   0.75 mm towards the shoulder, the smallest shift a screen confirms.
 name: humanoid7_insertion
 description: "humanoid7 pushes a battery pack 0.10 m straight down into a slot; the elbow straightens from -20 deg to -5.7 deg, 4 mm short of the stretched-elbow singularity (J4 = 0)."
 robot: humanoid7
