@@ -478,7 +478,12 @@ def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim
         blocked[:] = False
         if guarded:
             if use_null:
-                ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
+                if figs[0] < params[T_SIGMA_DAMPING]:
+                    # Near a rank loss the arm's own σ_min matters more than a spent
+                    # redundancy: the self-motion climbs the manipulability instead.
+                    ns.objective_gradient(J, types, pairs, p_on, 0.0, 1.0, grad, M6)
+                else:
+                    ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
             if use_push:
                 _penalty(J, types, pairs, params[T_P_PENALTY], params[T_P_HORIZON], p_on, *pen)
             f[F_SCALE] = _limited_solve(

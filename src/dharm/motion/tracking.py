@@ -14,7 +14,9 @@ q ← q + q̇·dt with q̇ from one of
   the heavily weighted axes keep their accuracy when the damping trades error for speed,
   self-motion on redundant arms (n > 6) that keeps the watched axis pairs apart
   (`nullspace="parallel"`, from P = `nullspace_from`; `dharm.kernels.nullspace`) at up
-  to half the speed limits and never at the task's expense, an optional P-penalty
+  to half the speed limits and never at the task's expense (inside the damping zone,
+  σ_min < `sigma_damping`, it climbs the manipulability instead: near a rank loss the
+  arm's own σ_min matters more than a spent redundancy), an optional P-penalty
   (`p_penalty`, seed 000 §3.2: holds the arm back from an alignment, trading accuracy),
   and the joint speed
   and position limits enforced: q̇ is scaled uniformly (its direction kept) so that
