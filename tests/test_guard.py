@@ -418,6 +418,8 @@ def test_recovery_step_back_at_once(ur5):
     assert step.target is not None
     np.testing.assert_allclose(step.target, guard.step_back(q))
     assert (np.abs(step.qd) <= 0.5 * ur5.qd_max * (1 + SPEED_TOL)).all()
+    assert 0 < step.speed_scale <= 1.0
+    assert step.frozen == ()
     # Following the commands brings the joints to the target, then the guard resumes.
     for _ in range(2000):
         if step.target is None:

@@ -51,10 +51,11 @@ import numpy as np
 from dharm._repr import short_repr
 from dharm.errors import InputError, ShapeError
 from dharm.motion.path import check_positive
+from dharm.motion.step_back import AUTO, STEP_BACK, StepBack, elbow_index, plan_step_back
 from dharm.motion.tracking import DAMPING, TASK_WEIGHTS, check_task_weights, watched_pairs
 from dharm.se3 import as_real_array, check_finite
 
-__all__ = ["STATES", "Guard", "GuardStep", "PrintLogger", "print_logger"]
+__all__ = ["STATES", "Guard", "GuardStep", "PrintLogger", "StepBack", "print_logger"]
 
 #: State names, indexed by the state code (0, 1, 2).
 STATES = ("normal", "warning", "critical")
@@ -62,8 +63,6 @@ STATES = ("normal", "warning", "critical")
 DAMPING_MIN = 1e-3
 #: Default hysteresis: (band below the P thresholds [-], factor above the σ thresholds [-]).
 HYSTERESIS = (0.02, 1.2)
-#: Default step-back: (retreat along the tool's −x [m], elbow bend [rad]).
-STEP_BACK = (0.002, math.radians(5.0))
 #: Default number of consecutive critical cycles before a step-back is recommended.
 STEP_BACK_AFTER = 50
 #: Default per-joint gain factor for frozen joints in critical.
@@ -76,15 +75,6 @@ STEP_BACK_SPEED = 0.5
 STEP_BACK_GAIN_PER_CYCLE = 0.1
 #: A step-back target counts as reached within this joint distance [rad, m].
 STEP_BACK_REACHED = 1e-4
-#: The step-back solve must put the tool within this of the retreated position [m],
-#: else the single-joint fallback (the elbow alone) is used.
-STEP_BACK_TOL = 1e-6
-# The step-back solve: LM iterations per pass.
-_STEP_BACK_ITERATIONS = 100
-# Position weight of the step-back solve [1/m]: 1 mm of position error costs like 1 rad.
-_POSITION_WEIGHT = 1000.0
-# Stands for "pick the elbow from the arm's layout" (a joint could be named anything).
-_AUTO = object()
 
 
 @dataclass(frozen=True, slots=True)
@@ -117,23 +107,6 @@ class GuardStep:
     damping: float
     speed_scale: float
     target: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class StepBack:
-    """A planned step-back: joint target q (n,) [rad, m] and how it was found.
-
-    method: "retreat" (the tool backed off along its −x axis with the elbow bent, solved
-    with the elbow held) or "elbow only" (that solve could not hold the tool's position:
-    the single-joint fallback bends the elbow alone) or "none" (no elbow to bend and no
-    retreat found: q unchanged); pos_error: the retreat solve's distance from the
-    retreated position [m]; reason: why the fallback was taken (empty otherwise).
-    """
-
-    q: np.ndarray
-    method: str
-    pos_error: float
-    reason: str
 
 
 class PrintLogger:
@@ -193,7 +166,7 @@ class Guard:
         step_back=STEP_BACK,
         step_back_after: int = STEP_BACK_AFTER,
         recovery: str = "freeze",
-        elbow=_AUTO,
+        elbow=AUTO,
         on_cycle=None,
         hysteresis=HYSTERESIS,
         task_weights=TASK_WEIGHTS,
@@ -243,7 +216,7 @@ class Guard:
         self._thresholds = th
         self._latency = float(latency)
         self._gain_scale = gain_scale
-        self._elbow = _elbow(robot, elbow)
+        self._elbow = elbow_index(robot, elbow)
         self.step_back_distance = dist  # [m], read when `step_back` is called
         self.step_back_angle = angle  # [rad]
         self.step_back_after = int(step_back_after)  # [cycles], read every cycle
@@ -371,9 +344,9 @@ class Guard:
         )
         if status != k.OK:
             _refuse(status == k.OVERFLOW, (("q", q), ("v_desired", v), ("qd", prev)), qd)
-        out = self._out.tolist()
         state = int(self._io[0])
         target = self._recovering(q, state, float(dt))
+        out = self._out.tolist()
         self._prev[:] = self._qd
         qd_out = self._qd.copy()
         qd_out.flags.writeable = False
@@ -432,7 +405,7 @@ class Guard:
             cmd *= STEP_BACK_SPEED / ratio
         self._qd[:] = cmd
         self._frozen[:] = False
-        self._out[5] = min(1.0, STEP_BACK_SPEED / ratio) if ratio > 0 else 1.0
+        self._out[self._k.O_SCALE] = min(1.0, STEP_BACK_SPEED / ratio) if ratio > 0 else 1.0
         return target
 
     def _mask_entry(self, key: bytes):
@@ -463,59 +436,18 @@ class Guard:
         cannot hold the position with the elbow fixed, a pose out of reach) the
         single-joint fallback bends the elbow alone (method "elbow only"). The target is
         clipped into the joint limits. The manoeuvre follows the source material's
-        recovery recipe; it is a suggestion to move to, not a guarantee of leaving the
-        singularity.
+        recovery recipe (`dharm.motion.step_back`); it is a suggestion to move to, not a
+        guarantee of leaving the singularity.
         """
-        robot = self.robot
-        q = _vector(q, robot.n, "q")
+        q = _vector(q, self.robot.n, "q")
         check_finite(q, name="q")
-        lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
-        T0 = robot.fk(q)
-        goal = T0.copy()
-        goal[:3, 3] = T0[:3, 3] - self.step_back_distance * T0[:3, 0]
-        bent = np.clip(q, lo, hi)
-        held = np.zeros(robot.n, dtype=bool)
-        if self.elbow is not None and self.step_back_angle > 0:
-            e = self.elbow
-            bent[e] = np.clip(q[e] + self._fold_sign(q) * self.step_back_angle, lo[e], hi[e])
-            held[e] = True
-        weights = np.array([_POSITION_WEIGHT**2] * 3 + [1.0] * 3)
-        x = _masked_lm(robot, goal, bent, held, weights)
-        x = _masked_lm(robot, goal, x, held, np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0]))
-        err = float(np.linalg.norm(robot.fk(x)[:3, 3] - goal[:3, 3]))
-        if err <= STEP_BACK_TOL:
-            return StepBack(np.clip(x, lo, hi), "retreat", err, "")
-        why = (
-            f"the retreat solve ends {err * 1e3:.3g} mm from the retreated position "
-            f"(tolerance {STEP_BACK_TOL * 1e3:g} mm)"
+        return plan_step_back(
+            self.robot,
+            q,
+            distance=self.step_back_distance,
+            angle=self.step_back_angle,
+            elbow=self.elbow,
         )
-        if held.any():
-            return StepBack(bent, "elbow only", err, why + ": the elbow is bent alone")
-        return StepBack(np.clip(q, lo, hi), "none", err, why + " and there is no elbow to bend")
-
-    def _fold_sign(self, q) -> float:
-        # +1 or −1: the elbow direction that brings the tool closer to the shoulder.
-        robot = self.robot
-        shoulder = robot.joint_frames(q)[1, :3, 3] if robot.n > 1 else robot.F[0][:3, 3]
-        trial = np.stack([q, q])
-        trial[0, self.elbow] += self.step_back_angle
-        trial[1, self.elbow] -= self.step_back_angle
-        d = np.linalg.norm(robot.fk(trial)[:, :3, 3] - shoulder, axis=1)
-        return 1.0 if d[0] <= d[1] else -1.0
-
-
-def _masked_lm(robot, goal, x, held, weights) -> np.ndarray:
-    # The one Levenberg–Marquardt kernel, with the held joints pinned (their limits
-    # narrowed to their value: the kernel's active set never moves a joint past a limit).
-    from dharm.kernels import ik
-
-    qlim = robot.qlim.copy()
-    qlim[held, 0] = qlim[held, 1] = x[held]
-    q, _st = ik.solve(
-        robot.F, robot._types, goal, x, qlim, weights, 1e-12, 1e-12,
-        _STEP_BACK_ITERATIONS, 0, True, np.uint64(0), np.inf,
-    )  # fmt: skip
-    return q if np.isfinite(q).all() else x
 
 
 def _refuse(overflow: bool, named, qd_given) -> None:
@@ -572,19 +504,3 @@ def _pair(value, name: str, what: str) -> tuple[float, float]:
     if not (math.isfinite(a) and math.isfinite(b)):
         raise InputError(f"{name}: expected two finite numbers {what}, got {value!r}")
     return a, b
-
-
-def _elbow(robot, elbow) -> int | None:
-    if elbow is None:
-        return None
-    if elbow is _AUTO:
-        i = 3 if robot.n >= 7 else 2
-        if robot.n <= i or robot.joint_types[i] != "revolute":
-            return None
-        return i
-    i = robot.joint_index(elbow)
-    if robot.joint_types[i] != "revolute":
-        raise InputError(
-            f"elbow: expected a revolute joint to bend, got {elbow!r} ({robot.joint_types[i]})"
-        )
-    return i
