@@ -70,7 +70,7 @@ def test_random_cycles_never_exceed_speed_limits(ur5, lwr4):
     for robot in (ur5, lwr4):
         guard = Guard(robot, latency=0.002)
         for _ in range(300):
-            q = robot.random_q(seed=rng)
+            q = robot.random_q(seed=int(rng.integers(2**31)))
             v = rng.normal(size=6) * rng.choice([0.01, 1.0, 100.0])
             step = guard.step(q, v, DT)
             assert np.isfinite(step.qd).all()

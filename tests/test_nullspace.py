@@ -57,7 +57,7 @@ def test_gradients_match_finite_differences(robots, name, seed, p_on):
 def test_projector_removes_the_row_space_and_respects_blocked_joints(robots, name, seed):
     robot = robots[name]
     rng = np.random.default_rng(seed)
-    q = robot.random_q(seed=rng)
+    q = robot.random_q(seed=int(rng.integers(2**31)))
     J = robot.jacobian(q)
     z = rng.normal(size=robot.n)
     once = z.copy()
