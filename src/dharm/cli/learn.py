@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import json
-
 import typer
 
-from dharm.cli._common import JSON, ROBOT, TIP, app
+from dharm.cli._common import JSON, ROBOT, TIP, app, print_json
 
 
 @app.command()
@@ -54,7 +52,7 @@ def learn(
     path = model.save(out)
     i = model.info
     if as_json:
-        print(json.dumps({"robot": r.name, "out": str(path), **i}))
+        print_json({"robot": r.name, "out": str(path), **i})
         return
     print(
         f"{r.name}: {i['samples']} samples ({i['data']['dropped_p']} dropped with P > {i['data']['p_max']}), "
