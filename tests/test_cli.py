@@ -250,14 +250,16 @@ def test_ik_all_folds_whole_turn_copies_nearest_zero_first(monkeypatch, capsys):
 
 def test_map_writes_what_is_asked_for(monkeypatch, capsys, tmp_path):
     png = tmp_path / "m.png"
-    code, out, _ = run(
+    code, out, err = run(
         monkeypatch, capsys, "map", "lwr4", "--joints", "J4,J6", "--res", "15",
         "--png", str(png), "--at", "0,30,0,0,0,0,0", "--deg",
     )  # fmt: skip
     assert code == 0 and png.stat().st_size > 5000 and _names_in(tmp_path) == ["m.png"]
-    assert "note:" not in out  # J2 = 30°: the map shows J4's and J6's own singularities
-    code, out, _ = run(monkeypatch, capsys, "map", "lwr4", "--joints", "J4,J6", "--res", "5")
-    assert code == 0 and "100.0% critical" in out and "--at" in out and "nothing written" in out
+    assert err == ""  # J2 = 30°: the map shows J4's and J6's own singularities, no warning
+    code, out, err = run(monkeypatch, capsys, "map", "lwr4", "--joints", "J4,J6", "--res", "5")
+    assert code == 0 and "100.0% critical" in out and "nothing written" in out
+    # All joints at 0 hold an S-R-S arm singular: the map says so, in one warning line.
+    assert err.startswith("dharm: warning: ") and err.count("\n") == 1 and "--at" in err
 
 
 def _names_in(folder):

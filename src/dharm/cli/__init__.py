@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import warnings
 
 from dharm.cli import bringup, check, kinematics, learn, models, singularity, viz  # noqa: F401  (register commands)
 from dharm.cli._common import app
@@ -40,6 +41,11 @@ def _click_exceptions():
     return exceptions
 
 
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    # A warning is one line too, without the source line Python would print beside it.
+    print(f"dharm: warning: {_one_line(message)}", file=sys.stderr)
+
+
 def _usage(exc) -> str:
     # Click's "Usage: … Try '… --help'" box, as one line that names the command.
     click = _click_exceptions()
@@ -57,6 +63,7 @@ def main(argv: list[str] | None = None) -> None:
     import typer
 
     click = _click_exceptions()
+    warnings.showwarning = _show_warning
     command = typer.main.get_command(app)
     try:
         code = command.main(args=argv, prog_name="dharm", standalone_mode=False)

@@ -120,15 +120,23 @@ def map_command(
         f"map of {r.name} over {', '.join(names)} ({crit.size} points): {crit.mean():.1%} critical, "
         f"{smap.warning_region().mean():.1%} warning"
     )
-    if crit.mean() > 0.99:
+    if crit.all() and png is None:  # with --png, the plot itself warns
+        import warnings
+
+        from dharm.errors import SingularityWarning
+
         others = ", ".join(
             f"{n} = {v:.3g}"
             for n, v in zip(r.joint_names, smap.fixed, strict=True)
             if n not in names
         )
-        print(
-            f"note: the arm is singular wherever the scanned joints are, with {others}; "
-            "choose the other joints with --at to see the scanned joints' own singularities"
+        warnings.warn(
+            SingularityWarning(
+                f"{r.name}: every point of the map is critical with {others}: the fixed joints "
+                "make the arm singular whatever the scanned joints do; choose other values "
+                "for them with --at"
+            ),
+            stacklevel=1,
         )
     if out is not None:
         smap.save(out)
