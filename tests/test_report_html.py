@@ -56,22 +56,29 @@ def test_report_is_one_self_contained_file(written):
         assert part in text
 
 
-def test_report_opens_offline_and_draws(written):
-    _, path, _ = written
-    with open_offline(path) as visit:
-        page = visit.page
-        wait_for_plots(page)
-        page.wait_for_selector("#arm3d canvas")
-        counts = page.evaluate(
-            "() => ({canvas: document.querySelectorAll('#arm3d canvas').length,"
-            " svg: document.querySelectorAll('#measures svg.main-svg').length,"
-            " lines: document.querySelectorAll('#measures path.js-line').length,"
-            " bars: document.querySelectorAll('#plans .point').length,"
-            " refs: [...document.querySelectorAll('[src],[href]')]"
-            "   .map(e => e.getAttribute('src') || e.getAttribute('href'))})"
-        )
-        shot = page.screenshot(full_page=True)
-        arm = page.locator("#arm3d").screenshot()
+@pytest.fixture(scope="module")
+def opened(written):
+    """The report open in headless Chromium with the network off, every figure drawn."""
+    with open_offline(written[1]) as visit:
+        wait_for_plots(visit.page)
+        visit.page.wait_for_selector("#arm3d canvas")
+        visit.page.wait_for_timeout(500)
+        yield visit
+
+
+def test_report_opens_offline_and_draws(opened):
+    visit = opened
+    page = visit.page
+    counts = page.evaluate(
+        "() => ({canvas: document.querySelectorAll('#arm3d canvas').length,"
+        " svg: document.querySelectorAll('#measures svg.main-svg').length,"
+        " lines: document.querySelectorAll('#measures path.js-line').length,"
+        " bars: document.querySelectorAll('#plans .point').length,"
+        " refs: [...document.querySelectorAll('[src],[href]')]"
+        "   .map(e => e.getAttribute('src') || e.getAttribute('href'))})"
+    )
+    shot = page.screenshot(full_page=True)
+    arm = page.locator("#arm3d").screenshot()
     assert visit.console_errors == []
     assert all(u.startswith("file:") for u in visit.requests)
     assert counts["canvas"] >= 1 and counts["svg"] >= 1
@@ -83,25 +90,20 @@ def test_report_opens_offline_and_draws(written):
     assert arm_ink > 0.02  # the arm and its paths are drawn on the 3-D canvas
 
 
-def test_time_slider_moves_the_arm(written):
-    result, path, _ = written
-    with open_offline(path) as visit:
-        page = visit.page
-        wait_for_plots(page)
-        page.wait_for_selector("#arm3d canvas")
-        page.wait_for_timeout(500)
-        read = (
-            "() => { const d = document.getElementById('arm3d').data[0]; return [d.x, d.y, d.z]; }"
-        )
-        before, shot0 = page.evaluate(read), page.locator("#arm3d").screenshot()
-        rail = page.locator("#arm3d .slider-rail-rect").bounding_box()
-        page.mouse.click(rail["x"] + 0.9 * rail["width"], rail["y"] + rail["height"] / 2)
-        page.wait_for_function(
-            "() => document.getElementById('arm3d').layout.sliders[0].active > 0", timeout=20_000
-        )
-        page.wait_for_timeout(800)
-        after, shot1 = page.evaluate(read), page.locator("#arm3d").screenshot()
-        step = page.evaluate("() => document.getElementById('arm3d').layout.sliders[0].active")
+def test_time_slider_moves_the_arm(written, opened):
+    result = written[0]
+    visit = opened
+    page = visit.page
+    read = "() => { const d = document.getElementById('arm3d').data[0]; return [d.x, d.y, d.z]; }"
+    before, shot0 = page.evaluate(read), page.locator("#arm3d").screenshot()
+    rail = page.locator("#arm3d .slider-rail-rect").bounding_box()
+    page.mouse.click(rail["x"] + 0.9 * rail["width"], rail["y"] + rail["height"] / 2)
+    page.wait_for_function(
+        "() => document.getElementById('arm3d').layout.sliders[0].active > 0", timeout=20_000
+    )
+    page.wait_for_timeout(800)
+    after, shot1 = page.evaluate(read), page.locator("#arm3d").screenshot()
+    step = page.evaluate("() => document.getElementById('arm3d').layout.sliders[0].active")
     assert visit.console_errors == []
     b = np.array(before, dtype=float).T
     a = np.array(after, dtype=float).T

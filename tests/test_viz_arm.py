@@ -91,6 +91,8 @@ def test_plot_robot_bad_input():
     robot = dharm.load("ur5")
     with pytest.raises(dharm.ShapeError):
         plot_robot(robot, [0, 0, 0])
+    with pytest.raises(InputError, match="one configuration"):
+        plot_robot(robot, np.zeros((2, 6)))
     with pytest.raises(InputError, match="frame_size"):
         plot_robot(robot, np.zeros(6), frame_size=-1)
     fig, ax2d = plt.subplots()

@@ -7,6 +7,8 @@ drawing the figure again (`dharm.viz.animation`). matplotlib is imported on firs
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import numpy as np
 
 from dharm.errors import InputError
@@ -98,7 +100,7 @@ class ArmArtists:
     def _pick(geometry: ArmGeometry, k) -> ArmGeometry:
         if k is None:
             return geometry
-        return ArmGeometry(*(np.asarray(getattr(geometry, f))[k] for f in geometry.__annotations__))
+        return ArmGeometry(*(np.asarray(getattr(geometry, f.name))[k] for f in fields(geometry)))
 
     def _axis_segments(self, g: ArmGeometry) -> np.ndarray:
         # Each joint's axis as a segment through its origin, 1.5 frame sizes each way.
@@ -178,6 +180,12 @@ def plot_robot(
     """
     if not isinstance(frame_size, (int, float)) or not np.isfinite(frame_size) or frame_size <= 0:
         raise InputError(f"frame_size: expected a positive length [m], got {frame_size!r}")
+    q = robot.check_q(q)
+    if q.ndim != 1:
+        raise InputError(
+            f"q: expected one configuration ({robot.n},), got shape {q.shape}; "
+            "animate() draws a stack"
+        )
     ax = _axes3d(ax)
     g = arm_geometry(robot, q, thresholds)
     ArmArtists(ax, robot, g, frames=frames, frame_size=frame_size)
