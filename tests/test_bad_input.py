@@ -556,3 +556,23 @@ def test_ik_toward_an_absurd_target_returns_finite_q_and_says_why(name):
     assert "inf" not in res.reason
     batch = robot.ik(np.stack([T, T]), None)
     assert not batch.success.any() and np.isfinite(batch.q).all()
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"table": [[0, 1e308, 0, 0], [0, 0, 1, 0]]}, "row 1, d: 1e\\+308 m"),
+        ({"table": [[0, 0, 0, 0], [0, 0, -2e5, 0]]}, "row 2, a"),
+        (
+            {"table": [[0, 0.3, 0, 0]], "tool": np.diag([1.0, 1, 1, 1]) + np.eye(4, k=3) * 1e308},
+            "tool",
+        ),
+        ({"table": [[0, 0.3, 0, 0]], "joint_types": "P", "qlim": [[-1e300, 1e300]]}, "prismatic"),
+        ({"table": [[0, 10**400, 0, 0]]}, "DH table"),
+        ({"table": [[0, 0.3, 0, 0]], "qlim": [[-(10**400), 1]]}, "qlim"),
+    ],
+)
+def test_from_dh_refuses_sizes_no_robot_has(kwargs, words):
+    table = kwargs.pop("table")
+    with pytest.raises(dharm.ModelError, match=words):
+        dharm.Robot.from_dh(table, **kwargs)

@@ -12,8 +12,11 @@ import reprlib
 
 from dharm.errors import InputError
 
-__all__ = ["MAX_COUNT", "check_count", "check_seed", "shown"]
+__all__ = ["MAX_COUNT", "MAX_LENGTH", "check_count", "check_seed", "shown"]
 
+#: Largest link length, offset, base/tool shift or prismatic travel [m]: beyond it no
+#: arm, a typing slip (a 1e308 m link makes every figure overflow to inf or NaN).
+MAX_LENGTH = 1e5
 #: Counts and seeds go to the kernels as 64-bit integers (a seed grows by one per round).
 MAX_COUNT = 2**63
 

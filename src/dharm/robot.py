@@ -200,6 +200,7 @@ class Robot:
         watched = None if watched is None else _groups(watched)
         if len(names) != n:
             raise ModelError(f"names: expected {n} joint names, got {len(names)}")
+        _check_sizes(rows, qlim, types, base, tool)
         F = compile_dh(rows, conv, [_TYPE_CODES[t] for t in types], dirs, base, tool)
         return cls(
             name=name or f"dh{n}",
@@ -498,7 +499,7 @@ class Robot:
 def _check_table(table) -> np.ndarray:
     try:
         rows = np.array(table, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ModelError(
             f"DH table: expected rows of 4 numbers (theta, d, a, alpha), got {exc}"
         ) from None
@@ -514,10 +515,29 @@ def _check_table(table) -> np.ndarray:
     return rows
 
 
+def _check_sizes(rows, qlim, types, base, tool) -> None:
+    # Lengths no arm has (a 1e308 m link) overflow every figure to inf or NaN.
+    from dharm.checks import MAX_LENGTH
+
+    def refuse(where, value):
+        raise ModelError(
+            f"{where}: {value:g} m is no robot's size: expected at most {MAX_LENGTH:g} m in magnitude"
+        )
+
+    for r, c in np.argwhere(np.abs(rows[:, 1:3]) > MAX_LENGTH):
+        refuse(f"DH table row {r + 1}, {('d', 'a')[c]}", rows[r, c + 1])
+    for name, T in (("base", base), ("tool", tool)):
+        if np.abs(T[:3, 3]).max() > MAX_LENGTH:
+            refuse(f"{name} translation", float(np.abs(T[:3, 3]).max()))
+    for i, t in enumerate(types):
+        if t == PRISMATIC and np.abs(qlim[i]).max() > MAX_LENGTH:
+            refuse(f"qlim row {i + 1} (prismatic)", float(np.abs(qlim[i]).max()))
+
+
 def _check_model_array(value, shape, name) -> np.ndarray:
     try:
         a = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ModelError(f"{name}: expected numbers of shape {shape}, got {exc}") from None
     if a.shape != shape:
         raise ModelError(f"{name}: expected shape {shape}, got shape {a.shape}")

@@ -13,7 +13,7 @@ import re
 
 import numpy as np
 
-from dharm.checks import shown
+from dharm.checks import MAX_LENGTH, shown
 from dharm.errors import DharmError
 
 __all__ = [
@@ -37,9 +37,6 @@ LENGTH_UNITS = {"m": 1.0, "mm": 1e-3}
 ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 #: Largest magnitude of a number in a file [the file's units]: 1e308 is no robot's size.
 MAX_MAGNITUDE = 1e9
-#: Largest link length, offset, base/tool shift or prismatic travel [m]: beyond it no arm,
-#: a typing slip.
-MAX_LENGTH = 1e5
 #: Longest error message [characters].
 MAX_MESSAGE = 400
 
