@@ -29,8 +29,9 @@ def _axes3d(ax):
     import matplotlib.pyplot as plt
 
     if ax is None:
-        fig = plt.figure(figsize=(6.4, 6.0))
-        ax = fig.add_subplot(projection="3d")
+        # Room on the left for the legend, so it never covers the arm.
+        fig = plt.figure(figsize=(7.6, 6.0))
+        ax = fig.add_axes((0.2, 0.02, 0.78, 0.92), projection="3d")
     elif getattr(ax, "name", "") != "3d":
         raise InputError(
             f"ax: expected a 3-D Axes (projection='3d'), got a {type(ax).__name__} "
@@ -132,7 +133,7 @@ class ArmArtists:
         return changed
 
 
-def _legend(ax, frames: bool) -> None:
+def _legend(ax, frames: bool, own_figure: bool) -> None:
     from matplotlib.lines import Line2D
 
     handles = [
@@ -145,7 +146,10 @@ def _legend(ax, frames: bool) -> None:
     ]
     if frames:
         handles.append(Line2D([], [], color="0.5", lw=0.8, label="frames x/y/z: red/green/blue"))
-    ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.8)
+    if own_figure:
+        ax.figure.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.8)
+    else:
+        ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.8)
 
 
 def _label(ax, robot) -> None:
@@ -186,13 +190,14 @@ def plot_robot(
             f"q: expected one configuration ({robot.n},), got shape {q.shape}; "
             "animate() draws a stack"
         )
+    own_figure = ax is None
     ax = _axes3d(ax)
     g = arm_geometry(robot, q, thresholds)
     ArmArtists(ax, robot, g, frames=frames, frame_size=frame_size)
     set_equal_limits(ax, g.points)
     _label(ax, robot)
     if legend:
-        _legend(ax, frames)
+        _legend(ax, frames, own_figure)
     if title is None:
         watched = np.isfinite(g.risk)
         P = f", P {np.nanmax(g.risk):.3f}" if watched.any() else ", no watched axes"
