@@ -213,3 +213,14 @@ def test_a_learned_ik_data_set_made_on_the_cluster_is_identical(client):
     for name in ("T", "q_current", "q"):
         assert np.array_equal(getattr(local, name), getattr(remote, name)), name
     assert local.info == remote.info
+
+
+def test_the_catalogue_on_the_cluster_finds_the_same_families(client):
+    from dharm.singularity import catalog
+
+    robot = dharm.load("ur5")
+    local = catalog(robot, seeds=300, seed=3)
+    remote = catalog(robot, seeds=300, seed=3, client=client)
+    assert [(f.name, f.kind, f.count) for f in remote] == [(f.name, f.kind, f.count) for f in local]
+    for a, b in zip(local, remote, strict=True):
+        assert np.allclose(a.q, b.q, atol=1e-12)

@@ -228,16 +228,17 @@ def escape(
 @app.command()
 def singularities(
     robot: str = ROBOT,
-    seeds: int = typer.Option(256, "--seeds"),
+    seeds: int = typer.Option(256, "--seeds", help="Random starts of the search."),
     tip: str = TIP,
     as_json: bool = JSON,
+    dask: str = DASK,
 ) -> None:
     """Search the joint space for the arm's singular families (the catalogue)."""
     from dharm.io.files import load
     from dharm.singularity.families import catalog
 
     r = load(robot, tip=tip)
-    fams = catalog(r, seeds=seeds)
+    fams = on_cluster(dask, lambda client: catalog(r, seeds=seeds, client=client))
     if as_json:
         print_json(
             [

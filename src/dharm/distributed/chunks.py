@@ -34,14 +34,20 @@ def _threads(client) -> int:
     return max(1, sum(w.get("nthreads", 1) for w in info.get("workers", {}).values()))
 
 
-def chunk_size(total: int, client, chunk: int | None = None) -> int:
-    """Return the rows per chunk for `total` rows on `client` (see the module's rule)."""
+def chunk_size(
+    total: int, client, chunk: int | None = None, *, align: int = ALIGN, smallest: int = MIN_ROWS
+) -> int:
+    """Return the rows per chunk for `total` rows on `client` (see the module's rule).
+
+    align, smallest: the multiple and the floor of the default, for work whose rows are
+    costly (the catalogue's seeds: 32 and 32).
+    """
     if chunk is not None:
         if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
             raise InputError(f"chunk: expected a positive integer number of rows, got {chunk!r}")
         return chunk
     per = math.ceil(total / (PER_WORKER * _threads(client)))
-    return max(MIN_ROWS, ALIGN * math.ceil(per / ALIGN))
+    return max(smallest, align * math.ceil(per / align))
 
 
 def spans(total: int, chunk: int) -> list[tuple[int, int]]:

@@ -14,6 +14,7 @@ the alignments that spend the redundancy without a rank loss are families too
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 from dataclasses import dataclass
@@ -88,20 +89,22 @@ def _parallel_by_construction(robot) -> np.ndarray:
 
 
 def catalog(
-    robot, *, seeds: int = 256, iterations: int = 80, seed: int = 0
+    robot, *, seeds: int = 256, iterations: int = 80, seed: int = 0, client=None
 ) -> list[SingularFamily]:
     """Return the arm's singular families found from `seeds` random starts, most frequent first.
 
     Every family is singular at its example (σ_min ≤ 1e-7) and, when it names a joint
     condition, wherever that condition holds (checked at random values of the other
     joints); "redundancy spent" families keep σ_min > 0 and are checked instead by the
-    aligned joints' coinciding Jacobian columns. Raises InputError for bad options.
+    aligned joints' coinciding Jacobian columns. `client`: a ``dask.distributed.Client``
+    (see `dharm.distributed`): the search from the seeds runs in chunks on its workers,
+    with the same families as a local run. Raises InputError for bad options.
     """
     if not isinstance(seeds, (int, np.integer)) or seeds < 1:
         raise InputError(f"seeds: expected a positive integer, got {seeds!r}")
     if not isinstance(iterations, (int, np.integer)) or iterations < 1:
         raise InputError(f"iterations: expected a positive integer, got {iterations!r}")
-    Qs, sig = _search(robot, seeds, iterations, seed)
+    Qs, sig = _search(robot, seeds, iterations, seed, client)
     causes = _causes(robot, Qs, seed)
     structural = _parallel_by_construction(robot)
     frames = robot.joint_frames(Qs) if len(Qs) else np.zeros((0, robot.n, 4, 4))
@@ -153,10 +156,30 @@ def catalog(
     return out
 
 
-def _search(robot, seeds, iterations, seed):
-    # Newton on σ_min(q) = 0 over the whole batch of seeds at once, each step at most
-    # 0.3 rad so seeds do not leap across the space; returns the singular ones.
+def _search(robot, seeds, iterations, seed, client=None):
+    # Seeds driven to σ_min = 0 here or, in chunks, on a Dask client; the singular ones.
     Q = robot.random_q(seeds, seed=seed)
+    if client is None:
+        Q = _descend(robot, Q, iterations)
+    else:
+        from dharm.distributed.batches import map_batches
+        from dharm.distributed.chunks import chunk_size
+
+        # A seed costs ~80 Jacobian passes: small chunks, on the kernels' 32-row blocks.
+        rows = chunk_size(len(Q), client, align=32, smallest=32)
+        Q = map_batches(
+            functools.partial(_descend, robot), Q, client=client, chunk=rows, iterations=iterations
+        )
+    sig = _smallest(robot.jacobian(Q))[0]
+    found = sig < SINGULAR
+    return Q[found], sig[found]
+
+
+def _descend(robot, Q, iterations):
+    # Newton on σ_min(q) = 0 over a batch of seeds at once, each step at most 0.3 rad so
+    # seeds do not leap across the space. Every row moves on its own: any split of the
+    # batch gives the same rows.
+    Q = np.array(Q)
     lo, hi = robot.qlim[:, 0], robot.qlim[:, 1]
     for _ in range(iterations):
         sig, u, v = _smallest(robot.jacobian(Q))
@@ -169,9 +192,7 @@ def _search(robot, seeds, iterations, seed):
         big = np.abs(step).max(axis=1, keepdims=True)
         step *= np.minimum(1.0, 0.3 / np.maximum(big, 1e-30))
         Q[active] = np.clip(Q[active] + step, lo, hi)
-    sig = _smallest(robot.jacobian(Q))[0]
-    found = sig < SINGULAR
-    return Q[found], sig[found]
+    return Q
 
 
 def _causes(robot, Qs, seed) -> list[tuple[int, ...]]:
