@@ -128,17 +128,18 @@ def test_escape_command(monkeypatch, capsys):
 
 def test_check_command_writes_outputs(monkeypatch, capsys, tmp_path):
     code, out, _ = run(monkeypatch, capsys, "check", "--out", str(tmp_path))
-    assert code in (0, 1)
-    for name in (
-        "report.json",
-        "trajectory.csv",
-        "trajectory_ros.json",
-        "measures.png",
-        "joint_speeds.png",
-    ):
-        assert (tmp_path / name).exists(), name
+    # The default task is made safe by replanning (see test_verdict): exit code 0.
     report = json.loads((tmp_path / "report.json").read_text())
-    assert report["safe"] == (code == 0)
+    assert code == 0 and report["safe"] and report["verdict"] == "safe"
+    assert "verdict: SAFE" in out
+    for name in ("measures.png", "joint_speeds.png"):
+        data = (tmp_path / name).read_bytes()
+        assert data.startswith(b"\x89PNG") and data[-8:-4] == b"IEND", name  # whole files
+    rows = (tmp_path / "trajectory.csv").read_text().splitlines()
+    ros = json.loads((tmp_path / "trajectory_ros.json").read_text())
+    assert len(rows) - 1 == len(ros["points"]) > 100
+    last = ros["points"][-1]["time_from_start"]
+    assert abs(last["sec"] + 1e-9 * last["nanosec"] - report["tracking"]["duration"]) < 1e-6
     assert report["screen"]["first_warning"] < report["screen"]["first_critical"]
 
 
