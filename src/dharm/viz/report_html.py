@@ -227,6 +227,12 @@ def report_html(result) -> str:
     paths = {"original plan": result.task.path.poses[:, :3, 3]}
     if result.replan is not None and result.replan.improved:
         paths[f"replanned ({result.replan.strategy})"] = result.replan.path.poses[:, :3, 3]
+    for a in result.advice:
+        if a.shift is not None:  # the path moved as the advice says
+            shift = np.asarray(a.shift, float)
+            label = f"advised shift ({np.linalg.norm(shift) * 1e3:.2f} mm)"
+            paths[label] = result.task.path.poses[:, :3, 3] + shift
+            break
     i = even_indices(len(traj.t), MAX_SERIES_POINTS)
     arm = arm_figure(robot, traj.t[i], traj.q[i], states=states[i], paths=paths,
                      thresholds=th, frames=MAX_FRAMES,
