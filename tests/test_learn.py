@@ -166,6 +166,8 @@ def test_bad_options_and_files(arm, data, tmp_path):
         learn.train(arm, data, hidden=(0,))
     with pytest.raises(dharm.InputError, match="pose_noise"):
         learn.make_dataset(arm, 10, pose_noise=(1, 2, 3))
+    with pytest.raises(dharm.InputError, match="data set"):
+        learn.Dataset(np.zeros((2, 4, 4)), np.zeros((3, 7)), np.zeros((3, 7)), "humanoid7", {})
     with pytest.raises(dharm.InputError, match="no such file"):
         learn.load(tmp_path / "none.npz")
     junk = tmp_path / "junk.npz"
@@ -197,3 +199,18 @@ def test_cli_learn_writes_a_model(tmp_path, monkeypatch, capsys):
     assert exc.value.code in (0, None)
     assert learn.load(out).fits(dharm.load("humanoid7"))
     assert "wrote" in capsys.readouterr().out
+
+
+def test_cli_ik_takes_a_warm_start(tmp_path, model, arm, monkeypatch, capsys):
+    from dharm import cli
+    from dharm.se3 import as_xyz_rpy
+
+    path = model.save(tmp_path / "m.npz")
+    xyz, rpy = as_xyz_rpy(arm.fk(arm.random_q(seed=40)))
+    values = [str(v) for v in (*xyz, *rpy)]
+    monkeypatch.setattr(
+        sys, "argv", ["dharm", "ik", "humanoid7", *values, "--warm-start", str(path)]
+    )
+    with pytest.raises(SystemExit) as exc:
+        cli.main()
+    assert exc.value.code in (0, None) and "solved" in capsys.readouterr().out

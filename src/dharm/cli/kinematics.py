@@ -63,6 +63,9 @@ def ik(
         "--from",
         help="Start / reference joint values, comma separated [rad, or deg with --deg; m].",
     ),
+    warm: str = typer.Option(
+        None, "--warm-start", help="Learned IK model (.npz from `dharm learn`) seeding the solver."
+    ),
     tip: str = TIP,
     as_json: bool = JSON,
 ) -> None:
@@ -91,7 +94,12 @@ def ik(
     if all_solutions:
         _print_all(r, T, q_from, copies, as_json, show, unit)
         return
-    res = r.ik(T, q_from)
+    if warm is not None:
+        from dharm.learn.model import load as load_model
+
+        res = r.ik(T, q_from, warm_start=load_model(warm))
+    else:
+        res = r.ik(T, q_from)
     if as_json:
         print_json(
             {

@@ -189,12 +189,16 @@ def solve_ik(
 
 def _warm_start(robot, model, T, q0):
     # The network's proposal replaces q0 as the first seed; the solve and its checks stay.
-    if not (hasattr(model, "propose") and hasattr(model, "check_robot")):
+    if not (hasattr(model, "propose_one") and hasattr(model, "check_robot")):
         raise InputError(
             "warm_start: expected a dharm.learn.LearnedIK (from dharm.learn.train or "
             f"dharm.learn.load), got {type(model).__name__}"
         )
     model.check_robot(robot, name="warm_start")
+    if T.ndim == 2 and q0.ndim == 1 and q0.dtype == np.float64:
+        q = model.propose_one(T, q0)
+        if q is not None:
+            return q
     check_finite(q0, name="q0")
     return model.propose(T, q0)
 

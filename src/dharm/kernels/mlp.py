@@ -87,11 +87,18 @@ def _work(dims):
 
 @njit(cache=True)
 def propose(packed, dims, norm, T, qc):
-    """Return the network's configuration (n,) for one target T (4, 4) from qc (n,)."""
+    """Return (q (n,), ok) for one target T (4, 4) from qc (n,); ok False for NaN/inf input."""
+    q = np.zeros(qc.shape[0])
+    for i in range(qc.shape[0]):
+        if not np.isfinite(qc[i]):
+            return q, False
+    for r in range(3):
+        for c in range(4):
+            if not np.isfinite(T[r, c]):
+                return q, False
     x, a, b, y = _work(dims)
-    q = np.empty(qc.shape[0])
     _propose_into(packed, dims, norm, T, qc, x, a, b, y, q)
-    return q
+    return q, True
 
 
 @njit(cache=True, parallel=True)

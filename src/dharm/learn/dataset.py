@@ -42,6 +42,17 @@ class Dataset:
     robot_name: str
     info: dict
 
+    def __post_init__(self):
+        T, qc, q = (np.asarray(a, dtype=np.float64) for a in (self.T, self.q_current, self.q))
+        if q.ndim != 2 or T.shape != (len(q), 4, 4) or qc.shape != q.shape:
+            raise InputError(
+                f"data set: expected T (N, 4, 4), q_current (N, n) and q (N, n), got {T.shape}, {qc.shape}, {q.shape}"
+            )
+        if not (np.isfinite(T).all() and np.isfinite(qc).all() and np.isfinite(q).all()):
+            raise InputError("data set: expected finite numbers, got NaN or inf")
+        for name, a in (("T", T), ("q_current", qc), ("q", q)):
+            object.__setattr__(self, name, a)
+
     def __len__(self) -> int:
         return len(self.q)
 
@@ -152,6 +163,7 @@ def _chunk_samples(robot, m: int, seeds, q_home, options):
 
 
 def _progress(enabled: bool, what: str, total: int):
+    from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TimeElapsedColumn
 
     progress = Progress(
@@ -159,8 +171,8 @@ def _progress(enabled: bool, what: str, total: int):
         BarColumn(),
         MofNCompleteColumn(),
         TimeElapsedColumn(),
+        console=Console(stderr=True),  # results go to stdout, progress beside them
         disable=not enabled,
-        transient=False,
     )
     return progress, progress.add_task(what, total=total)
 

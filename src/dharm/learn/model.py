@@ -78,7 +78,12 @@ class LearnedIK:
         from dharm.kernels.mlp import pack  # plain numpy; numba compiles on first use only
 
         object.__setattr__(self, "_packed", pack(params, dims))
-        object.__setattr__(self, "norm", np.ascontiguousarray(self.norm, dtype=np.float64))
+        norm = np.ascontiguousarray(self.norm, dtype=np.float64)
+        if norm.shape != (4 + 2 * n,) or not np.isfinite(norm).all() or (norm[4 + n :] <= 0).any():
+            raise InputError(
+                f"learned IK model: expected an input scaling of {4 + 2 * n} finite numbers, got shape {norm.shape}"
+            )
+        object.__setattr__(self, "norm", norm)
         object.__setattr__(self, "F", np.asarray(self.F, dtype=np.float64))
         object.__setattr__(self, "qlim", np.asarray(self.qlim, dtype=np.float64))
         object.__setattr__(self, "joint_types", tuple(self.joint_types))
@@ -133,7 +138,7 @@ class LearnedIK:
                 f"q_current: expected finite values of shape ({self.n},) or (..., {self.n}), got shape {qc.shape}"
             )
         if T.ndim == 2 and qc.ndim == 1:
-            return k.propose(self._packed, self.dims, self.norm, T, qc)
+            return k.propose(self._packed, self.dims, self.norm, T, qc)[0]
         try:
             lead = np.broadcast_shapes(T.shape[:-2], qc.shape[:-1])
         except ValueError:
@@ -144,6 +149,15 @@ class LearnedIK:
         Qf = np.ascontiguousarray(np.broadcast_to(qc, lead + (self.n,)).reshape(-1, self.n))
         kernel = k.propose_batch if len(Tf) >= 4096 else k.propose_batch_serial
         return kernel(self._packed, self.dims, self.norm, Tf, Qf).reshape(lead + (self.n,))
+
+    def propose_one(self, T: np.ndarray, q_current: np.ndarray):
+        """Return the proposal (n,) for a checked pose T (4, 4) and q (n,) float64, or None.
+
+        The fast path of `robot.ik(…, warm_start=model)`, whose front end has checked T:
+        no shape checks here; None when q_current holds a NaN or inf.
+        """
+        q, ok = _k().propose(self._packed, self.dims, self.norm, T, q_current)
+        return q if ok else None
 
     def save(self, path) -> Path:
         """Write the model to a .npz file (atomically); return its path."""
@@ -190,13 +204,18 @@ def load(path) -> LearnedIK:
         raise InputError(
             f"{p}: expected a learned IK model (format {FORMAT!r}), got keys {sorted(data)}"
         )
-    return LearnedIK(
-        robot_name=str(data["robot_name"]),
-        F=data["F"],
-        joint_types=tuple(str(t) for t in data["joint_types"]),
-        qlim=data["qlim"],
-        params=data["params"],
-        dims=data["dims"],
-        norm=data["norm"],
-        info=json.loads(str(data["info"])),
-    )
+    try:
+        return LearnedIK(
+            robot_name=str(data["robot_name"]),
+            F=data["F"],
+            joint_types=tuple(str(t) for t in data["joint_types"]),
+            qlim=data["qlim"],
+            params=data["params"],
+            dims=data["dims"],
+            norm=data["norm"],
+            info=json.loads(str(data["info"])),
+        )
+    except KeyError as exc:
+        raise InputError(f"{p}: expected a learned IK model, the key {exc} is missing") from None
+    except InputError as exc:
+        raise InputError(f"{p}: {exc}") from None

@@ -31,8 +31,10 @@ P_WEIGHT = 100.0
 SEED_P_WEIGHT = 0.1
 #: The seed article's threshold on P for the penalty (the warning line).
 P_THRESHOLD = 0.95
-#: Weight of the proposal's pose error in the loss (see `train`).
-POSE_WEIGHT = 1.0
+#: Weight of an optional pose-error term, (|Δp| / reach)² + ½‖ΔR‖²_F of the proposal's
+#: FK against the target; 0 by default (the loss of the seed article). On proposals
+#: from a nearby configuration it bought nothing measurable (humanoid7: 5.2 → 5.5 cm).
+POSE_WEIGHT = 0.0
 
 
 def _check_hidden(hidden) -> tuple[int, ...]:
@@ -82,7 +84,8 @@ def train(
     `hidden`: widths of the ReLU layers; `epochs`: the most passes over the training
     split; `patience`: epochs without a better validation loss before stopping;
     `time_limit` [s]: stop after the epoch that passes it. `p_weight` = 0 trains
-    without the parallel-index penalty. Raises InputError on bad options or a data set
+    without the parallel-index penalty; `pose_weight` > 0 adds the proposal's pose error
+    (see `POSE_WEIGHT`). Raises InputError on bad options or a data set
     made for another arm.
     """
     import torch
@@ -204,6 +207,7 @@ def _fit(
         pen = (excess**2).mean()
         return loss + p_weight * pen, mse, pen
 
+    from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 
     bar = Progress(
@@ -212,6 +216,7 @@ def _fit(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
         TextColumn("{task.fields[status]}"),
+        console=Console(stderr=True),
         disable=not progress,
     )
     task = bar.add_task("train", total=epochs, status="")
