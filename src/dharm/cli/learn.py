@@ -13,7 +13,7 @@ def learn(
     samples: int = typer.Option(100_000, "--samples", help="Monte-Carlo samples to draw."),
     out: str = typer.Option(..., "--out", help="Model file to write (.npz)."),
     epochs: int = typer.Option(40, "--epochs", help="Most passes over the data."),
-    hidden: str = typer.Option("", "--hidden", help="Hidden layer widths, e.g. 128,64."),
+    hidden: str = typer.Option("", "--hidden", help="Hidden layer widths (default 64,32)."),
     p_weight: float = typer.Option(100.0, "--p-weight", help="Weight of the P penalty (0: none)."),
     augment: int = typer.Option(0, "--augment", help="Jittered copies (±0.02 rad) per sample."),
     noise: bool = typer.Option(False, "--noise", help="Pose noise ±5 mm, ±2° on the inputs."),

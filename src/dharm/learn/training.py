@@ -18,7 +18,7 @@ from dharm.learn.dataset import Dataset
 from dharm.learn.model import LearnedIK, input_scaling
 
 #: Hidden layer widths (see the README's "Learned IK warm start" for the measurements).
-HIDDEN = (128, 64)
+HIDDEN = (64, 32)
 #: Most passes over the data by default (the default set trains in minutes on 2 cores).
 EPOCHS = 40
 #: Samples drawn by default (`dharm learn`, the benchmark).
