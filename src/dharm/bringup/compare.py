@@ -63,9 +63,7 @@ class CompareReport:
 
     @property
     def geometry_same(self) -> bool:
-        return _score(self.rows_a, self.rows_b, self.invariant, 1.0) == 0.0 or (
-            _worst(self.rows_a, self.rows_b, self.invariant) < GEOMETRY_TOL
-        )
+        return _worst(self.rows_a, self.rows_b, self.invariant) < GEOMETRY_TOL
 
     @property
     def same(self) -> bool:
