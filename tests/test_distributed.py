@@ -95,7 +95,7 @@ def test_a_worker_killed_mid_run_is_survived(client):
     got = map_batches(functools.partial(_slow_fk, robot), Q, client=client, chunk=256)
     killer.join()
     assert np.array_equal(got, expected)
-    client.wait_for_workers(2, timeout=60)
+    client.wait_for_workers(2, timeout=300)  # the nanny restarts it (slowly under load)
     assert victim not in client.run(os.getpid).values()  # the kill really happened
 
 

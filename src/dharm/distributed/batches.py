@@ -13,8 +13,8 @@ from dharm.errors import InputError, ShapeError
 __all__ = ["fk", "ik", "map_batches"]
 
 
-def _slice_call(func, arrays, start, stop, kwargs):
-    return func(*(a[start:stop] for a in arrays), **kwargs)
+def _call_on(func, arrays, kwargs):
+    return func(*arrays, **kwargs)
 
 
 def _concatenate(parts):
@@ -57,13 +57,13 @@ def map_batches(func, *arrays, client, chunk: int | None = None, progress: bool 
     if total == 0:
         return func(*arrays, **kwargs)
     rows = spans(total, chunk_size(total, client, chunk))
-    # Scatter the inputs once instead of pickling them into every task.
-    shared = client.scatter(list(arrays), hash=False)
+    # Each task carries its own rows (not a reference to scattered data), so a chunk whose
+    # worker dies can be rerun anywhere: the scheduler still holds its inputs.
     name = getattr(func, "__qualname__", type(func).__name__)
     parts = run_chunks(
         client,
-        functools.partial(_slice_call, func),
-        [(shared, a, b, kwargs) for a, b in rows],
+        functools.partial(_call_on, func),
+        [(tuple(x[a:b] for x in arrays), kwargs) for a, b in rows],
         label=f"{name} over {total:,} rows",
         describe=lambda i: f"rows {rows[i][0]}–{rows[i][1] - 1}",
         progress=progress,

@@ -342,11 +342,12 @@ def _scan_on(client, args, spans, out, label, progress) -> None:
     # The same chunks as a local scan, run by the cluster's workers.
     from dharm.distributed.chunks import run_chunks
 
-    shared = client.scatter(list(args), broadcast=True, hash=False)
+    # The small inputs travel with every task (not scattered): a chunk whose worker dies
+    # can then be rerun on any other.
     parts = run_chunks(
         client,
         _scan_chunk,
-        [(*shared, start, count) for start, count in spans],
+        [(*args, start, count) for start, count in spans],
         label=label,
         describe=lambda i: f"grid points {spans[i][0]}–{spans[i][0] + spans[i][1] - 1}",
         progress=progress,
