@@ -152,8 +152,10 @@ def watched_axes(robot) -> WatchedAxes:
     declared = robot.watched_declared is not None
     groups = robot.watched
     if declared:
-        shown = ", ".join("–".join(g) for g in groups) or "nothing"
-        note = f"declared: watches {shown}"
+        shown = ", ".join("–".join(g) for g in groups)
+        note = f"declared: watches {shown}" if groups else "declared: watches nothing"
+        if not groups:
+            note += "; the state rests on σ_min alone"
     elif groups:
         note = "found from the geometry: " + ", ".join("–".join(g) for g in groups)
     elif finding.candidates == 0:
