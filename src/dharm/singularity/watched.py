@@ -247,10 +247,17 @@ def _analyse(robot) -> _Finding:
                 values=_distinct(Q[sel][:, set_by]),
                 q=Q[sel[np.argmax(hit)]].copy(),
                 share=float(hit.mean()),
-                offset=0.0 if exact[sel[hit]].mean() >= 0.5 else float(np.median(apart[sel[hit]])),
+                offset=_offset(exact[sel[hit]], apart[sel[hit]], robot.reach),
             )
         )
     return _Finding(tuple(pairs), tuple(aligning), len(candidates))
+
+
+def _offset(exact, apart, reach) -> float:
+    # 0 when the effect is exact, or the axes collinear to rounding (a URDF's rpy values
+    # can keep the null space from vanishing to 1e-6); else their distance [m].
+    d = float(np.median(apart))
+    return 0.0 if exact.mean() >= 0.5 or d <= 1e-6 * reach else d
 
 
 def _candidates(n, parallel, fixed, revolute):
