@@ -9,6 +9,7 @@ import shutil
 import sysconfig
 
 import matplotlib
+import numpy as np
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -28,6 +29,12 @@ def user_folder(tmp_path, monkeypatch):
     shutil.copy(urdf, tmp_path / "panda.urdf")
     ur5 = share / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
     shutil.copy(ur5, tmp_path / "ur5_robot.urdf")
+    # and a joint recording (rad) of the humanoid7, for the learned-IK example.
+    t = np.linspace(0, 2, 200)[:, None]
+    log = 0.3 * np.sin(t * np.arange(1, 8)) + 0.1
+    np.savetxt(
+        tmp_path / "recording.csv", log, delimiter=",", header="J1,J2,J3,J4,J5,J6,J7", comments=""
+    )
     monkeypatch.chdir(tmp_path)
     matplotlib.use("Agg")
     return tmp_path
