@@ -90,6 +90,8 @@ def main(argv: list[str] | None = None) -> None:
         if os.environ.get("DHARM_DEBUG"):
             raise
         sys.exit(3)
+    if code == 130:  # Ctrl-C: Typer turns it into exit code 130; files are whole or absent
+        print("dharm: interrupted", file=sys.stderr)
     sys.exit(code if isinstance(code, int) else 0)
 
 
