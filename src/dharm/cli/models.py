@@ -85,6 +85,11 @@ def _info_dict(r, findings, checks) -> dict:
     }
 
 
+def _cell(v: float) -> str:
+    # A derived table's rounding residue (-7.2e-16°) is shown as the 0 it is.
+    return f"{0.0 if abs(v) < 1e-9 else v:.6g}"
+
+
 def _print_info(r, findings, checks) -> None:
     from rich import box
     from rich.markup import escape
@@ -113,16 +118,18 @@ def _print_info(r, findings, checks) -> None:
         speed = f"{r.qd_max[i] * unit[0]:.4g}{unit[1]}/s"
         row = (
             [
-                f"{dh.rows[i, 0] * deg:.6g}",
-                f"{dh.rows[i, 1]:.6g}",
-                f"{dh.rows[i, 2]:.6g}",
-                f"{dh.rows[i, 3] * deg:.6g}",
+                _cell(dh.rows[i, 0] * deg),
+                _cell(dh.rows[i, 1]),
+                _cell(dh.rows[i, 2]),
+                _cell(dh.rows[i, 3] * deg),
             ]
             if dh
             else ["—"] * 4
         )
-        table.add_row(name, r.joint_types[i], *row, lim, speed, f"{r.directions[i]:+.0f}")
+        kind = "R" if rev else "P"  # the legend is printed under the table
+        table.add_row(name, kind, *row, lim, speed, f"{r.directions[i]:+.0f}")
     con.print(table)
+    con.print("[dim]type: R revolute, P prismatic[/dim]")
     if r.dh is not None and r.dh.convention.value == "modified":
         con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
     from dharm.singularity.watched import watched_axes
