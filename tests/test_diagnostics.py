@@ -1,4 +1,4 @@
-"""Model findings: a link-scale jump between neighbouring rows is named by its row."""
+"""Model findings: a link that dwarfs the rest of the arm is named by its row."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import pytest
 
 import dharm
 from _robots import ur5_table
+from _vendor_arms import VENDOR
 
 
 @pytest.mark.parametrize("row,col,value", [(1, 2, -3.02), (2, 2, -3.9225), (3, 1, 109.15)])
@@ -15,13 +16,19 @@ def test_scale_jump_named_by_row(row, col, value):
     found = [str(f) for f in dharm.Robot.from_dh(t).check()]
     field = "da"[col - 1]
     assert any(
-        f.startswith(f"row {row + 1} (J{row + 1}) {field}") and "neighbours" in f for f in found
+        f.startswith(f"row {row + 1} (J{row + 1}) {field}") and "next-largest" in f for f in found
     ), found
 
 
 @pytest.mark.parametrize("name", dharm.list_models())
 def test_builtin_models_have_no_scale_jump(name):
-    assert not [f for f in dharm.load(name).check() if "neighbours" in f.message]
+    assert not [f for f in dharm.load(name).check() if "next-largest" in f.message]
+
+
+@pytest.mark.parametrize("name", sorted(VENDOR))
+def test_vendor_tables_with_long_wrist_offsets_have_no_scale_jump(name):
+    # KR 6: d4 = 420 mm beside a3 = 35 mm; LR Mate: d1 = 330 mm: designs, not slips.
+    assert not [f for f in VENDOR[name]().check() if "next-largest" in f.message]
 
 
 def test_verify_passes_on_a_good_table():

@@ -33,7 +33,7 @@ class Finding:
 
 #: A length above this [m] in an arm model almost surely was typed in millimetres.
 MAX_PLAUSIBLE_LENGTH = 5.0
-#: A link length this many times its neighbours' largest is a scale jump (a unit slip?).
+#: A link length this many times the arm's next-largest one is a scale jump (a unit slip?).
 SCALE_JUMP = 5.0
 
 
@@ -90,8 +90,8 @@ def _check_dh(rows, names, revolute) -> list[Finding]:
             out.append(
                 Finding(
                     f"row {i + 1} ({name}) {field}",
-                    f"{rows[i, (1 if field == 'd' else 2)]:g} m is {value / neighbour:.0f}× its "
-                    f"neighbours' largest link ({neighbour:g} m): a unit slip (mm, cm, inch)?",
+                    f"{rows[i, (1 if field == 'd' else 2)]:g} m is {value / neighbour:.0f}× the "
+                    f"arm's next-largest link ({neighbour:g} m): a unit slip (mm, cm, inch)?",
                 )
             )
         for c, field in ((0, "theta"), (3, "alpha")):
@@ -106,15 +106,16 @@ def _check_dh(rows, names, revolute) -> list[Finding]:
 
 
 def _scale_jump(lengths, i):
-    # The row's longest length against the longest one in the rows beside it; rows of
-    # zeros (a wrist) are skipped, so a jump is judged against real links only.
+    # The row's longest length against the longest of every other row. Not against the
+    # rows beside it: an industrial wrist offset (KUKA KR 6: d4 = 420 mm after a3 = 35 mm)
+    # is a design, while a slip makes one link dwarf the whole arm.
     value = float(lengths[i].max())
     field = "d" if lengths[i, 0] >= lengths[i, 1] else "a"
-    near = [float(lengths[j].max()) for j in (i - 1, i + 1) if 0 <= j < len(lengths)]
-    near = [v for v in near if v > 1e-9]
-    if value > 1e-9 and near and value > SCALE_JUMP * max(near) and value > 0.05:
+    others = np.delete(lengths, i, axis=0)
+    largest = float(others.max()) if others.size else 0.0
+    if largest > 1e-9 and value > SCALE_JUMP * largest and value > 0.05:
         # A 3 cm link beside 3 mm ones is a design; flag what reaches real size.
-        return field, value, max(near)
+        return field, value, largest
     return None
 
 
