@@ -152,3 +152,17 @@ def test_info_shows_the_derived_table_of_a_urdf(monkeypatch, capsys):
     assert np.allclose(np.abs(rows[1:3, 2]), [0.425, 0.39225], atol=1e-9)
     code, out, _ = run(monkeypatch, capsys, "info", urdf, "--tip", "ee_link")
     assert "derived by robot.to_dh()" in out
+
+
+def test_compare_a_robot_file_with_a_urdf_that_needs_a_tip(monkeypatch, capsys, tmp_path):
+    # --tip belongs to the URDF; the typed table beside it has no links to pick.
+    import sysconfig
+    from pathlib import Path
+
+    share = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data"
+    urdf = share / "robots/ur_description/urdf/ur5_robot.urdf"
+    typed = dharm.Robot.from_urdf(urdf, tip_link="tool0").to_dh()
+    dharm.save(typed, tmp_path / "ur5_dh.yaml")
+    for a, b in ((tmp_path / "ur5_dh.yaml", urdf), (urdf, tmp_path / "ur5_dh.yaml")):
+        code, out, err = run(monkeypatch, capsys, "compare", a, b, "--tip", "tool0")
+        assert code == 0 and "error" not in err, err

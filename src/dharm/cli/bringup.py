@@ -97,7 +97,8 @@ def compare(
     from dharm.cli._common import joint_values
     from dharm.io.files import load
 
-    ra, rb = load(a, tip=tip), load(b, tip=tip)
+    # --tip picks the end link of whichever model is a URDF (a robot file has no links).
+    ra, rb = (load(m, tip=tip if str(m).lower().endswith(".urdf") else None) for m in (a, b))
     Q = None
     if at:
         Q = np.array([joint_values(ra, numbers(v, "--at", ra.n), deg, option="--at") for v in at])
