@@ -326,3 +326,26 @@ def test_check_result_is_reachable_from_the_package_root():
     assert t.name == "renamed" and dharm.list_tasks() == list_tasks()
     with pytest.raises(TaskFileError, match="built-in task name"):
         resolve_task("no_such_task")
+
+
+def test_advice_names_the_controller_when_plain_tracking_holds_every_limit(tmp_path):
+    # A user's task on a typed KUKA KR 6 table: a line near the wrist singularity that the
+    # plain pseudo-inverse tracks within every speed and error limit, while the guarded
+    # controller's damping costs the accuracy that fails the check.
+    from _vendor_arms import kr6_r900
+
+    dharm.save(kr6_r900(), tmp_path / "kr6.yaml")
+    (tmp_path / "task.yaml").write_text(
+        "name: kr6_wrist_line\nrobot: kr6.yaml\nunits: {length: mm, angle: deg}\n"
+        "start: [10, -60, 100, 20, -20, 0]\n"
+        "path:\n  - {type: line, by: {xyz: [100, 0, 100]}, speed: 200}\n"
+        "controller: guarded\n",
+        encoding="utf-8",
+    )
+    result = run_check(resolve_task(tmp_path / "task.yaml"))
+    b = result.baseline
+    assert b.completed and b.peak_speed_ratio <= 1.0 and b.peak_pos_error <= 1e-4
+    failing = {c.name for c in result.judgement.failing}
+    assert "position_error" in failing
+    controller = [a for a in result.advice if a.kind == "controller"]
+    assert controller and "controller: pinv" in controller[0].text

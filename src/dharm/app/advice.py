@@ -169,13 +169,16 @@ def direction_words(robot, q: np.ndarray, d: np.ndarray) -> str:
     return f"along {axes}"
 
 
-def advise(task, judgement, trajectory, screen_report, replan_result) -> tuple[Advice, ...]:
+def advise(
+    task, judgement, trajectory, screen_report, replan_result, baseline=None
+) -> tuple[Advice, ...]:
     """Return concrete changes that would make `task` pass, for its failing criteria.
 
     Args:
         task: the `Task`; judgement: its `Judgement`; trajectory: the executed
         `Trajectory`; screen_report: the original plan's `ScreenReport`; replan_result:
-        the `ReplanResult` or None.
+        the `ReplanResult` or None; baseline: the plain pseudo-inverse's `Trajectory` on
+        the original plan, or None.
 
     Returns:
         The advice, most useful first (empty for a safe verdict).
@@ -233,7 +236,36 @@ def advise(task, judgement, trajectory, screen_report, replan_result) -> tuple[A
                 f"or allow `max_pos_error: {c.value * 1.05:.3g}` [m]",
             )
         )
+    out.append(_controller_advice(task, judgement, failing, baseline))
     return tuple(a for a in out if a is not None)
+
+
+def _controller_advice(task, judgement, failing, baseline) -> Advice | None:
+    # The guarded controller trades accuracy for bounded speeds near a singularity; where
+    # the plain pseudo-inverse already holds every speed and error limit, that trade is
+    # what fails the check, and saying so is the concrete change.
+    if baseline is None or task.controller == "pinv":
+        return None
+    if not ({"position_error", "rotation_error"} & set(failing)):
+        return None
+    pos = judgement.criterion("position_error").limit
+    rot = judgement.criterion("rotation_error").limit
+    holds = (
+        baseline.completed
+        and baseline.peak_speed_ratio <= 1.0
+        and baseline.peak_pos_error <= pos
+        and baseline.peak_rot_error <= rot
+    )
+    if not holds:
+        return None
+    return Advice(
+        "controller",
+        f"the plain pseudo-inverse tracks this path within every speed and error limit "
+        f"(peak {baseline.peak_speed_ratio:.3g}× the joint speed limits, "
+        f"{baseline.peak_pos_error * 1e3:.3g} mm), while the {task.controller} controller's "
+        "damping costs the accuracy that fails here: set `controller: pinv` and keep the "
+        "guard (dharm.Guard) on the robot as the safety net",
+    )
 
 
 def _shift_advice(task, th, trajectory, screen_report) -> Advice:

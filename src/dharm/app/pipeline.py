@@ -204,7 +204,7 @@ def run_check(task: Task, *, progress=None) -> CheckResult:
         accept=task.accept,
         findings=findings,
     )
-    advice = advise(task, judgement, traj, report, plan)
+    advice = advise(task, judgement, traj, report, plan, baseline)
     seconds["judge"] = time.perf_counter() - t0
     return CheckResult(task, report, plan, traj, judgement, baseline, findings, advice, seconds)
 
