@@ -17,9 +17,11 @@ removes duplicates and adds the 2π-shifted copies that fall inside the limits.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from dharm.kernels.ik import _descend, _pose, _workspace, pose_residual, pose_status
+from dharm.kernels._jit import njit
+from dharm.kernels.chain import _fk_into
+from dharm.kernels.ik import _descend, _workspace, pose_residual, pose_status
 from dharm.kernels.subproblems import (  # noqa: F401  (flags re-exported)
     _TINY,
     ELBOW_SINGULAR,
@@ -364,7 +366,7 @@ def _copies(qlim, q, first, copies):
 def _reproduces(F, types, T, q, A, tol_pos, tol_rot_chord):
     # FK of q within tol_pos [m] of T's position and within the rotation tolerance, given as
     # the chord ‖R − R*‖_F = 2√2 sin(θ/2) (no trigonometry needed).
-    _pose(F, types, q, A)
+    _fk_into(F, types, q, A)
     dx = A[0, 3] - T[0, 3]
     dy = A[1, 3] - T[1, 3]
     dz = A[2, 3] - T[2, 3]
@@ -388,7 +390,7 @@ def _select(F, types, T, qlim, raw, rflags, m, tol_pos, tol_rot, dedup, block):
     2π-shifted joint vectors of the kept ones lie inside the limits.
     """
     n = raw.shape[1]
-    A = np.empty((3, 4))
+    A = np.empty((4, 4))  # `_fk_into` writes the whole pose
     first = np.empty(n)
     copies = np.empty(n, dtype=np.int64)
     chord = 2.0 * np.sqrt(2.0) * np.sin(0.5 * tol_rot)

@@ -14,7 +14,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from dharm.kernels._jit import njit
 
 
 @njit(cache=True, inline="always")
@@ -83,7 +85,7 @@ def _moved(A, kind, q):
     return (a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23)
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "q"))
 def _fk_into(F, types, q, out):
     A = _start(F[0])
     for i in range(types.shape[0]):
@@ -110,7 +112,7 @@ def fk(F, types, q):
     return out, True
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "q"))
 def _frames_into(F, types, q, frames):
     # frames[i] = F_0 M_1 … F_{i-1} M_i(q_i): joint i's frame after its motion (z = its axis).
     A = _start(F[0])
@@ -130,7 +132,7 @@ def joint_frames(F, types, q):
     return frames, True
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "q"))
 def _axes_into(F, types, q, Z):
     # Joint axes z_i in the base frame (the joint frames' third columns) into Z (3, n).
     A = _start(F[0])
@@ -142,7 +144,7 @@ def _axes_into(F, types, q, Z):
         A = _step(A, 1, 0.0, F[i + 1])
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "q"))
 def _jacobian_into(F, types, q, J, tool_frame):
     # Geometric Jacobian, rows [v; w], reference point the tool origin; returns the tool pose.
     n = types.shape[0]
@@ -255,7 +257,7 @@ def _sincos_lanes(x, s, c):
         c[b] = -cv if ((quadrant + 1) & 2) != 0 else cv
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("types", "Q"))
 def _lanes_load(types, Q, k0, m, X):
     # X[i * B + b] = Q[k0 + b, i], lanes past m padded with 0. Return True when every
     # revolute value is within ±Q_FAST (NaN and inf are not): the block can run.

@@ -31,9 +31,9 @@ units; q̇ [rad/s, m/s]; dt [s].
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from dharm.kernels import nullspace as ns
+from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into, finite
 from dharm.kernels.ik import _cholesky_solve as _cholesky_n
 from dharm.kernels.ik import _pose_jacobian, pose_residual

@@ -13,9 +13,10 @@ results do not depend on thread scheduling.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from dharm.kernels.chain import _jacobian_into, _start, _step
+from dharm.kernels._jit import njit
+from dharm.kernels.chain import _fk_into, _jacobian_into
 
 TWO_PI = 2.0 * np.pi
 LAMBDA_MIN = 1e-10
@@ -45,7 +46,7 @@ def _splitmix(state):
     return state, (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pose_jacobian(F, types, q, A_out, J):
     # Tool pose into A_out (3x4) and the world Jacobian into J, in one pass.
     A = _jacobian_into(F, types, q, J, False)
@@ -54,19 +55,12 @@ def _pose_jacobian(F, types, q, A_out, J):
             A_out[r, c] = A[4 * r + c]
 
 
-@njit(cache=True)
-def _pose(F, types, q, A_out):
-    A = _start(F[0])
-    for i in range(types.shape[0]):
-        A = _step(A, types[i], q[i], F[i + 1])
-    for r in range(3):
-        for c in range(4):
-            A_out[r, c] = A[4 * r + c]
-
-
-@njit(cache=True)
+@njit(cache=True, reads=("T", "A"))
 def pose_residual(T, A, e):
-    """Write e = [p* − p; log(R* Rᵀ)] (6,) and return (|Δp| [m], rotation angle [rad])."""
+    """Write e = [p* − p; log(R* Rᵀ)] (6,) and return (|Δp| [m], rotation angle [rad]).
+
+    T (4, 4) is the target, A (≥ 3, 4) the pose reached (rows 0-2 are read).
+    """
     e[0] = T[0, 3] - A[0, 3]
     e[1] = T[1, 3] - A[1, 3]
     e[2] = T[2, 3] - A[2, 3]
@@ -138,7 +132,7 @@ def _limit(q, lo, hi, revolute):
     return min(max(q, lo), hi)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cholesky_solve(H, g, n, dq):
     # Solve H dq = g for symmetric positive definite H (n x n) in place; False if not SPD.
     for j in range(n):
@@ -167,7 +161,7 @@ def _cholesky_solve(H, g, n, dq):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "T", "qlim", "w"))
 def _descend(F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits, work):
     """Run LM from q (updated in place); return (iterations, |Δp|, angle, converged)."""
     n = types.shape[0]
@@ -257,7 +251,7 @@ def _descend(F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits, work):
     return it, pos, ang, mp <= tol_pos and mr <= tol_rot
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _workspace(n):
     return (
         np.empty((3, 4)),
@@ -276,7 +270,8 @@ def _workspace(n):
     )
 
 
-@njit(cache=True)
+# Inlined into its one caller, `_solve_verified`: one compiled function fewer.
+@njit(cache=True, inline="always")
 def _solve_into(
     F,
     types,
@@ -350,7 +345,7 @@ def _solve_into(
             for i in range(n):
                 v = _limit(q[i], qlim[i, 0], qlim[i, 1], types[i] == 0)
                 turns = (v - q[i]) / TWO_PI
-                if abs(turns - np.round(turns)) > 1e-12:
+                if abs(turns - np.floor(turns + 0.5)) > 1e-12:
                     inside = False  # clamped, not wrapped: the pose would change
                 q[i] = v
             if not inside:
@@ -389,10 +384,14 @@ S_ITERATIONS, S_RESTARTS, S_STATUS, S_POS, S_ROT, S_MPOS, S_MROT, S_INSIDE = ran
 N_STATS = 8
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "T", "q0", "qlim", "w"))
 def _solve_verified(
     F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach, q, st
 ):
+    """Solve one target T (4, 4) from q0 (n,) into q (n,) and stats st (N_STATS,).
+
+    `reach` [m] bounds the tool's distance from the first joint: no restarts beyond it.
+    """
     raw = np.zeros(5)
     _solve_into(
         F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach, q, raw
@@ -411,11 +410,11 @@ def _solve_verified(
     st[S_INSIDE] = inside
 
 
-@njit(cache=True)
 def solve(F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach):
     """Solve one target T (4, 4) from q0 (n,); return (q, stats (N_STATS,)).
 
-    `reach` [m] bounds the tool's distance from the first joint: no restarts beyond it.
+    A Python wrapper of `_solve_verified` (a compiled wrapper would be one more kernel
+    to compile on first use, for the two allocations it saves).
     """
     q = np.empty(types.shape[0])
     st = np.zeros(N_STATS)
@@ -463,11 +462,11 @@ def pose_status(T, tol):
     return 4 if det < 0.0 else 0
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "T", "q", "w"))
 def _verify_into(F, types, T, q, w, out):
-    A = np.empty((3, 4))
+    A = np.empty((4, 4))
     e = np.empty(6)
-    _pose(F, types, q, A)
+    _fk_into(F, types, q, A)
     out[0], out[1] = pose_residual(T, A, e)
     out[2], out[3] = _masked_errors(e, w)
 

@@ -25,8 +25,9 @@ Watched pairs are an (m, 2) int64 array of 0-based joint indices. Single forms r
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
+from dharm.kernels._jit import njit
 from dharm.kernels.chain import _axes_into, _jacobian_into, finite
 
 #: Row order of the (5, N) arrays the kernels return.

@@ -9,7 +9,9 @@ the reference. This avoids listing every 2π copy (512 rows per pose on a UR arm
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from dharm.kernels._jit import njit
 
 TWO_PI = 2.0 * np.pi
 

@@ -32,8 +32,8 @@ budget and dq in the caller's units ([rad/s] tracking, [rad] per sample replanni
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
 from dharm.kernels.ik import N_STATS, _cholesky_solve, _solve_verified
 

@@ -13,7 +13,8 @@ registers. The sub-problems:
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from dharm.kernels._jit import njit
 
 PI = np.pi
 TWO_PI = 2.0 * np.pi
