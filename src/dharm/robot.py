@@ -33,6 +33,14 @@ def _k() -> ModuleType:
     return _kernels
 
 
+def _pick(batch, count: int):
+    # The multi-threaded batch kernel for large stacks, its serial twin (same bits) below
+    # `dharm.kernels.PARALLEL_FROM`.
+    from dharm.kernels import PARALLEL_FROM
+
+    return batch if count >= PARALLEL_FROM else getattr(_k(), batch.__name__ + "_serial")
+
+
 @dataclass(frozen=True)
 class DHTable:
     """The DH description a robot was built from, kept for display and saving.
@@ -316,7 +324,7 @@ class Robot:
                 return res
             check_finite(a, name="q")
             flat = np.ascontiguousarray(a.reshape(-1, self.n))
-            res = batch(self.F, self._types, flat, *extra)
+            res = _pick(batch, len(flat))(self.F, self._types, flat, *extra)
             return res.reshape(a.shape[:-1] + res.shape[1:])
         shape = a.shape[:-1] + tail
         if not isinstance(out, np.ndarray):
@@ -342,7 +350,7 @@ class Robot:
             out[...] = single(self.F, self._types, a, *extra)[0]
         else:
             flat = np.ascontiguousarray(a.reshape(-1, self.n))
-            batch(self.F, self._types, flat, *extra, out.reshape((-1,) + tail))
+            _pick(batch, len(flat))(self.F, self._types, flat, *extra, out.reshape((-1,) + tail))
         return out
 
     def fk(self, q, out=None) -> np.ndarray:

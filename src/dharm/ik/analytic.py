@@ -26,6 +26,7 @@ import numpy as np
 
 from dharm._repr import short_repr
 from dharm.errors import InputError
+from dharm.kernels import PARALLEL_IK_FROM
 from dharm.se3 import check_pose
 
 FAMILIES = ("spherical_6r", "ur_6r", "srs_7r")
@@ -422,7 +423,9 @@ def solve_batch(robot, T, *, family=None, free_values=None, q_ref=None, paramete
     T = check_pose(T, name="T")
     lead = T.shape[:-2]
     Tf = np.ascontiguousarray(T.reshape(-1, 4, 4))
-    Q, offsets, flags, _status = _kernels().solve_batch(
+    k = _kernels()
+    kernel = k.solve_batch if len(Tf) >= PARALLEL_IK_FROM else k.solve_batch_serial
+    Q, offsets, flags, _status = kernel(
         code, robot.F, robot._types, plan.geo, robot.qlim, Tf, free,
         _q_ref(robot, plan, q_ref), TOL_POS, TOL_ROT, DEDUP,
     )  # fmt: skip

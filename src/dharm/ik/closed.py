@@ -17,7 +17,7 @@ import numpy as np
 from dharm.errors import InputError
 from dharm.ik import analytic
 from dharm.ik.result import IKResult
-from dharm.kernels import nearest
+from dharm.kernels import PARALLEL_IK_FROM, nearest
 
 SIX_AXIS_FAMILIES = ("spherical_6r", "ur_6r")
 _WRAPPED: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -73,8 +73,12 @@ def nearest_closed_form(robot, T, q0, tol_pos, tol_rot, *, required=False) -> IK
     Tf = np.ascontiguousarray(T.reshape(-1, 4, 4))
     Q0 = np.ascontiguousarray(np.broadcast_to(q0, lead + (robot.n,)).reshape(-1, robot.n))
     sols = analytic.solve_batch(shadow, Tf)
-    Q, found = nearest.nearest_batch(sols.q, sols.offsets, Q0, robot.qlim, revolute)
-    V = k.verify_batch(robot.F, robot._types, Tf, Q, _ALL_AXES)
+    parallel = len(Tf) >= PARALLEL_IK_FROM
+    pick = nearest.nearest_batch if parallel else nearest.nearest_batch_serial
+    Q, found = pick(sols.q, sols.offsets, Q0, robot.qlim, revolute)
+    V = (k.verify_batch if parallel else k.verify_batch_serial)(
+        robot.F, robot._types, Tf, Q, _ALL_AXES
+    )
     ok = found & (V[:, 0] <= tol_pos) & (V[:, 1] <= tol_rot)
     iterations = np.zeros(len(Tf), dtype=np.int64)
     restarts = np.zeros(len(Tf), dtype=np.int64)

@@ -11,6 +11,7 @@ import numpy as np
 from dharm.checks import check_count
 from dharm.errors import InputError
 from dharm.ik.result import IKResult
+from dharm.kernels import PARALLEL_IK_FROM
 from dharm.se3 import POSE_TOLERANCE, check_finite, check_pose
 
 #: Iterations per descent before a restart is drawn.
@@ -228,12 +229,8 @@ def _solve_single(robot, k, T, q0, args, restarts, limits, seed, deadline):
     return q, st
 
 
-#: Stacks of fewer targets are solved on one thread (the pool's start-up costs more).
-PARALLEL_FROM = 32
-
-
 def _batch_kernel(k, count):
-    return k.solve_batch if count >= PARALLEL_FROM else k.solve_batch_serial
+    return k.solve_batch if count >= PARALLEL_IK_FROM else k.solve_batch_serial
 
 
 def _solve_rounds(robot, k, T, Q0, args, restarts, limits, seed, deadline):

@@ -8,3 +8,12 @@ Importing this package imports numba, so higher layers import it lazily.
 
 REVOLUTE = 0
 PRISMATIC = 1
+
+#: Stacks of at least this many configurations run on the multi-threaded (prange) batch
+#: kernels of FK, Jacobians, joint frames and measures; smaller ones on their serial
+#: twins, which give the same bits. Below it a batch takes about a millisecond on one
+#: core, and a parallel kernel costs seconds of compiling on first use (and a thread
+#: pool start) that a path of a few thousand samples never pays back.
+PARALLEL_FROM = 16384
+#: The same for IK targets, each 10 µs to a few ms of work.
+PARALLEL_IK_FROM = 256

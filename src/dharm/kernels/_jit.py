@@ -192,7 +192,7 @@ def njit(*args, reads=(), **options):
         names = list(inspect.signature(py_func).parameters)
         unknown = set(reads) - set(names)
         if unknown:
-            raise TypeError(f"{py_func.__qualname__}: reads= names no argument {sorted(unknown)}")
+            raise TypeError(f"{py_func.__qualname__}: no argument named {sorted(unknown)}")
         disp = _Dispatcher(py_func=py_func, locals={}, targetoptions=options)
         disp._reads = frozenset(names.index(r) for r in reads)
         count = _made.get(py_func, 0)

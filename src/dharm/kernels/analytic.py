@@ -529,3 +529,7 @@ def solve_batch(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, d
         b = offsets[t + 1]
         _expand(qlim, raw[t], rflags[t], kept[t], out[a:b], oflags[a:b])
     return out, offsets, oflags, status
+
+
+# Thread-free twin (the same results) for stacks below `dharm.kernels.PARALLEL_IK_FROM`.
+solve_batch_serial = njit(cache=True)(solve_batch.py_func)

@@ -512,3 +512,13 @@ def _put_column(out, k, i, vx, vy, vz, wx, wy, wz):
     out[k, 3, i] = wx
     out[k, 4, i] = wy
     out[k, 5, i] = wz
+
+
+# Thread-free twins of the batch kernels (the same bits), for stacks below
+# `dharm.kernels.PARALLEL_FROM`: no parallel compile, no thread pool.
+fk_batch_serial = njit(cache=True)(fk_batch.py_func)
+fk_batch_into_serial = njit(cache=True)(fk_batch_into.py_func)
+joint_frames_batch_serial = njit(cache=True)(joint_frames_batch.py_func)
+joint_frames_batch_into_serial = njit(cache=True)(joint_frames_batch_into.py_func)
+jacobian_batch_serial = njit(cache=True)(jacobian_batch.py_func)
+jacobian_batch_into_serial = njit(cache=True)(jacobian_batch_into.py_func)

@@ -63,3 +63,7 @@ def nearest_batch(raw, offsets, Q0, qlim, revolute):
     for t in prange(N):
         found[t] = _nearest_into(raw[offsets[t] : offsets[t + 1]], Q0[t], qlim, revolute, Q[t])
     return Q, found
+
+
+# Thread-free twin (the same results) for stacks below `dharm.kernels.PARALLEL_IK_FROM`.
+nearest_batch_serial = njit(cache=True)(nearest_batch.py_func)

@@ -18,6 +18,7 @@ import numpy as np
 
 from dharm._repr import short_repr
 from dharm.errors import InputError
+from dharm.kernels import PARALLEL_FROM
 from dharm.se3 import check_finite
 
 __all__ = [
@@ -33,8 +34,6 @@ __all__ = [
     "watched_pairs",
 ]
 
-#: Stacks smaller than this run on one thread (thread start-up costs more than it saves).
-PARALLEL_FROM = 4096
 
 #: State codes returned by `state`.
 NORMAL, WARNING, CRITICAL = 0, 1, 2

@@ -1,0 +1,185 @@
+"""Start-up cost of dharm's commands: cold (nothing compiled yet) and warm (from the cache).
+
+Protocol (BENCHMARK.md, "Start-up"): each command runs in a fresh process. Cold: numba's
+kernel cache (``NUMBA_CACHE_DIR``) is a new empty folder for every run, so every kernel
+the command needs is compiled. Warm: the same commands again on the cache the cold run
+filled. Figures: CPU seconds of the child (user + system, from ``getrusage``) — other
+processes on a shared machine inflate wall time, much less CPU time — and wall seconds.
+Python's bytecode goes to a private ``PYTHONPYCACHEPREFIX`` primed before timing (a cold
+row measures compiling kernels, not Python's own .pyc files). The copy of dharm measured
+is the one this interpreter imports. A cold run should print the compile notice on
+stderr and a warm one must not: the `notice` column says what was seen.
+
+    python benchmarks/bench_startup.py [--quick] [--cold N] [--warm N] [--commands check,ik,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import _common as C  # noqa: E402
+
+FIRST_CALL = (
+    "import dharm, numpy as np; r = dharm.load('panda'); q = np.linspace(-1, 1, 7); "
+    "T = r.fk(q); r.jacobian(q); assert r.ik(T).success"
+)
+
+#: name → (arguments after the interpreter, CPU-seconds target on a cold cache).
+COMMANDS = {
+    "check": (["-m", "dharm", "check"], 15.0),
+    "ik": (["-m", "dharm", "ik", "ur5", "0.4", "0.1", "0.3", "180", "0", "0", "--deg"], 6.0),
+    "info": (["-m", "dharm", "info", "ur5"], 6.0),
+    "measures": (
+        ["-m", "dharm", "measures", "ur5", "0", "-90", "0", "-90", "0", "0", "--deg"],
+        6.0,
+    ),
+    "python": (["-c", FIRST_CALL], 6.0),
+}
+NOTICE = "dharm: compiling numerical kernels"
+
+
+def run(argv, env) -> tuple[float, float, bool]:
+    """Run argv; return (CPU s of the child, wall s, notice seen on stderr)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if proc.returncode not in (0, 1):  # 1: `dharm check` found the plan not safe
+        tail = (proc.stderr or proc.stdout).strip().splitlines()[-1:] or ["(no output)"]
+        raise RuntimeError(f"{' '.join(argv)} exited {proc.returncode}: {tail[0]}")
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return cpu, wall, NOTICE in proc.stderr
+
+
+def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
+    import dharm
+
+    python = sys.executable
+    src = Path(dharm.__file__).resolve().parent.parent
+    tmp = Path(tempfile.mkdtemp(prefix="dharm-startup-"))
+    try:
+        env = C.clean_env(PYTHONPATH=src, PYTHONPYCACHEPREFIX=tmp / "pyc")
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env.pop("DHARM_COMPILE_NOTICE", None)
+        # Prime Python's bytecode for every module the commands import.
+        prime = dict(env, NUMBA_CACHE_DIR=str(tmp / "prime"))
+        for name in names:
+            run([python, *COMMANDS[name][0]], prime)
+        for name in names:
+            argv, limit = COMMANDS[name]
+            argv = [python, *argv]
+            cold, warm = [], []
+            for i in range(cold_runs):
+                cache = tmp / f"cache-{name}-{i}"
+                e = dict(env, NUMBA_CACHE_DIR=str(cache))
+                rep.status(f"{name}: cold run {i + 1}/{cold_runs} (load {os.getloadavg()[0]:.1f})")
+                cold.append(run(argv, e))
+            e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"cache-{name}-0"))
+            for i in range(warm_runs):
+                rep.status(f"{name}: warm run {i + 1}/{warm_runs}")
+                warm.append(run(argv, e))
+            cpu = statistics.median(c for c, _, _ in cold)
+            rep.add(
+                "startup",
+                impl="dharm",
+                mode="subprocess",
+                metric="cpu_s",
+                case=name,
+                command=" ".join(["python", *argv[1:]])
+                if name != "python"
+                else "python -c load('panda') + fk + jacobian + ik",
+                value=cpu,
+                min=min(c for c, _, _ in cold),
+                max=max(c for c, _, _ in cold),
+                repeats=cold_runs,
+                per_repeat=1,
+                cold_cpu_s=cpu,
+                cold_wall_s=statistics.median(w for _, w, _ in cold),
+                warm_cpu_s=statistics.median(c for c, _, _ in warm) if warm else None,
+                warm_wall_s=statistics.median(w for _, w, _ in warm) if warm else None,
+                notice_cold=all(n for _, _, n in cold),
+                notice_warm=any(n for _, _, n in warm),
+                load_start=os.getloadavg()[0],
+                target=C.target(
+                    cpu,
+                    "<=",
+                    limit,
+                    text=f"cold ≤ {limit:g} s CPU",
+                    metric="cpu_s",
+                ),
+            )
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def print_table(rep: C.Report) -> None:
+    def f(x):
+        return "—" if x is None else f"{x:.2f}"
+
+    rep.table(
+        "Start-up [s] — cold: empty kernel cache; warm: the cache the cold run filled",
+        [r for r in rep.rows if r["bench"] == "startup"],
+        [
+            ("command", lambda r: r["case"], "left"),
+            ("cold CPU", lambda r: f(r["cold_cpu_s"]), "right"),
+            ("cold wall", lambda r: f(r["cold_wall_s"]), "right"),
+            ("warm CPU", lambda r: f(r.get("warm_cpu_s")), "right"),
+            ("warm wall", lambda r: f(r.get("warm_wall_s")), "right"),
+            ("runs", lambda r: str(r["repeats"]), "right"),
+            (
+                "notice cold/warm",
+                lambda r: (
+                    f"{'yes' if r['notice_cold'] else 'NO'}/{'YES' if r['notice_warm'] else 'no'}"
+                ),
+                "left",
+            ),
+            ("target", lambda r: f"{r['target']['text']} {C.pass_mark(r['target'])}", "left"),
+        ],
+    )
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="one cold and one warm run per command")
+    ap.add_argument("--cold", type=int, default=None, help="cold runs per command (default 2)")
+    ap.add_argument("--warm", type=int, default=None, help="warm runs per command (default 3)")
+    ap.add_argument(
+        "--commands", default=",".join(COMMANDS), help="subset of " + ",".join(COMMANDS)
+    )
+    ap.add_argument("--json-only", action="store_true", help="print only the JSON lines")
+    args = ap.parse_args(argv)
+    names = args.commands.split(",")
+    for name in names:
+        if name not in COMMANDS:
+            ap.error(f"--commands: expected names from {list(COMMANDS)}, got {name!r}")
+    cold = args.cold if args.cold is not None else (1 if args.quick else 2)
+    warm = args.warm if args.warm is not None else (1 if args.quick else 3)
+    rep = C.Report("startup", json_only=args.json_only)
+    rep.add_env(cold_runs=cold, warm_runs=warm)
+    bench(rep, names, cold, warm)
+    load = os.getloadavg()[0]
+    if load > 0.5 * (os.cpu_count() or 1):
+        rep.note(
+            f"machine busy: 1-min load average {load:.1f} on {os.cpu_count()} CPUs at the end; "
+            "CPU seconds are less affected than wall seconds, but still pessimistic"
+        )
+    print_table(rep)
+    rep.print_notes()
+    rep.print_json()
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
