@@ -68,7 +68,7 @@ def test_read_only_and_writeable_arrays_share_one_compiled_kernel():
 
 def test_every_ik_caller_shares_one_compiled_solver():
     robot = dharm.load("panda")
-    q = np.linspace(-1, 1, 7)
+    q = robot.qlim.mean(axis=1) + 0.2
     T = robot.fk(q)
     assert robot.ik(T, q + 0.05).success  # single solve (literal-free Python call)
     path = robot.fk(q + np.linspace(0, 0.02, 5)[:, None])

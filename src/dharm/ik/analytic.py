@@ -423,10 +423,8 @@ def solve_batch(robot, T, *, family=None, free_values=None, q_ref=None, paramete
     T = check_pose(T, name="T")
     lead = T.shape[:-2]
     Tf = np.ascontiguousarray(T.reshape(-1, 4, 4))
-    k = _kernels()
-    kernel = k.solve_batch if len(Tf) >= PARALLEL_IK_FROM else k.solve_batch_serial
-    Q, offsets, flags, _status = kernel(
+    Q, offsets, flags, _status = _kernels().solve_batch(
         code, robot.F, robot._types, plan.geo, robot.qlim, Tf, free,
-        _q_ref(robot, plan, q_ref), TOL_POS, TOL_ROT, DEDUP,
+        _q_ref(robot, plan, q_ref), TOL_POS, TOL_ROT, DEDUP, parallel=len(Tf) >= PARALLEL_IK_FROM,
     )  # fmt: skip
     return BatchSolutions(Q, offsets, flags, lead, plan.family)

@@ -75,7 +75,7 @@ G_SCALE = 0
 
 
 # --------------------------------------------------------------------------- families
-@njit(cache=True)
+@njit(cache=True, reads=("F", "geo", "T", "q_ref"))
 def spherical_6r(F, geo, T, q_ref, raw, flags):
     """Write the raw candidates of a 6R arm with a spherical wrist; return their count.
 
@@ -122,7 +122,7 @@ def _flip(R):
     return 1.0 if R[8] > 0.0 else -1.0
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "geo", "T", "q_ref"))
 def ur_6r(F, geo, T, q_ref, raw, flags):
     """Write the raw candidates of a UR-type 6R arm; return their count.
 
@@ -211,7 +211,7 @@ def _srs_wrist(F, T, q, flags, raw, rflags, m, q_ref):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "geo", "T", "q_ref"))
 def srs_7r(F, geo, T, q3, q_ref, raw, flags):
     """Write the raw candidates of a 7R S-R-S arm for joint 3 fixed at q3; return the count.
 
@@ -246,7 +246,7 @@ def srs_7r(F, geo, T, q3, q_ref, raw, flags):
     return m
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "geo", "T", "q_ref"))
 def srs_7r_psi(F, geo, T, psi, q_ref, raw, flags):
     """Write the raw candidates of a 7R S-R-S arm at arm angle ψ [rad]; return the count.
 
@@ -325,10 +325,12 @@ def srs_7r_psi(F, geo, T, psi, q_ref, raw, flags):
 
 
 # --------------------------------------------------------------------------- verified solve
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _raw(family, F, geo, T, free, q_ref, raw, rflags):
     # Raw candidates in blocks of PER_VALUE rows, one block per free value; unused rows
-    # get the flag −1. Returns the number of rows used (blocks × PER_VALUE).
+    # get the flag −1. Returns the number of rows used (blocks × PER_VALUE). Inlined
+    # with a constant `family` (see `solve`): numba prunes the other families' branches,
+    # so a UR arm never compiles the spherical-wrist or 7R code.
     for i in range(free.shape[0]):
         a = i * PER_VALUE
         b = a + PER_VALUE
@@ -380,7 +382,7 @@ def _reproduces(F, types, T, q, A, tol_pos, tol_rot_chord):
     return s <= tol_rot_chord * tol_rot_chord
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("F", "types", "T", "qlim"))
 def _select(F, types, T, qlim, raw, rflags, m, tol_pos, tol_rot, dedup, block):
     """Keep the raw candidates FK confirms, without duplicates, in raw[:k]; return (k, copies).
 
@@ -448,7 +450,7 @@ def _select(F, types, T, qlim, raw, rflags, m, tol_pos, tol_rot, dedup, block):
     return k, total
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("qlim",))
 def _expand(qlim, raw, rflags, k, out, oflags):
     # Write every 2π copy inside the limits of raw[:k] into out; return the count.
     n = raw.shape[1]
@@ -473,8 +475,8 @@ def _expand(qlim, raw, rflags, k, out, oflags):
     return count
 
 
-@njit(cache=True)
-def solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+@njit(cache=True, inline="always")
+def _solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
     """Return (Q (k, n), flags (k,), status) of every verified solution inside the limits.
 
     `free` holds the free parameter's values (joint 3 or ψ [rad]) for the 7R family, one
@@ -496,8 +498,8 @@ def solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
     return out, oflags, OK
 
 
-@njit(cache=True, parallel=True)
-def solve_batch(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+@njit(cache=True, inline="always")
+def _solve_batch(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
     """Return (Q (K, n), offsets (N + 1,), flags (K,), status (N,)) for targets T (N, 4, 4).
 
     Runs on all cores. Target t's solutions are Q[offsets[t]:offsets[t + 1]]; a target
@@ -531,5 +533,84 @@ def solve_batch(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, d
     return out, offsets, oflags, status
 
 
-# Thread-free twin (the same results) for stacks below `dharm.kernels.PARALLEL_IK_FROM`.
-solve_batch_serial = njit(cache=True)(solve_batch.py_func)
+# --------------------------------------------------------------------------- one solver per family
+# A constant family inlined into each entry point: one family's code per compiled
+# solver, compiled only for the arms that use it. `solve` and `solve_batch` pick.
+
+
+@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_spherical_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve(SPHERICAL_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_batch_spherical_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve_batch(SPHERICAL_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_ur_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve(UR_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_batch_ur_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve_batch(UR_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_srs_7r_q3(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve(SRS_7R_Q3, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_batch_srs_7r_q3(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve_batch(SRS_7R_Q3, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_srs_7r_psi(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve(SRS_7R_PSI, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
+def _solve_batch_srs_7r_psi(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    return _solve_batch(SRS_7R_PSI, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+_SOLVE = {
+    SPHERICAL_6R: _solve_spherical_6r,
+    UR_6R: _solve_ur_6r,
+    SRS_7R_Q3: _solve_srs_7r_q3,
+    SRS_7R_PSI: _solve_srs_7r_psi,
+}
+_SOLVE_BATCH = {
+    SPHERICAL_6R: _solve_batch_spherical_6r,
+    UR_6R: _solve_batch_ur_6r,
+    SRS_7R_Q3: _solve_batch_srs_7r_q3,
+    SRS_7R_PSI: _solve_batch_srs_7r_psi,
+}
+# Thread-free twins (the same results) for stacks below `dharm.kernels.PARALLEL_IK_FROM`.
+_READS = ("F", "types", "geo", "qlim", "T", "free", "q_ref")
+_SOLVE_BATCH_SERIAL = {
+    c: njit(cache=True, reads=_READS)(f.py_func) for c, f in _SOLVE_BATCH.items()
+}
+
+
+def solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+    """Return (Q (k, n), flags (k,), status) of every verified solution inside the limits.
+
+    See `_solve`; `family` picks the compiled solver of that family.
+    """
+    return _SOLVE[family](F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+
+def solve_batch(
+    family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup, *, parallel=True
+):
+    """Return (Q (K, n), offsets (N + 1,), flags (K,), status (N,)) for targets T (N, 4, 4).
+
+    See `_solve_batch`; `parallel=False` runs the thread-free twin (the same results).
+    """
+    kernels = _SOLVE_BATCH if parallel else _SOLVE_BATCH_SERIAL
+    return kernels[family](F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)

@@ -288,10 +288,14 @@ def measures(F, types, q, pairs):
     p = min(6, n)
     L = max(6, n)
     W = np.empty((p, L))
-    if n > 6:
-        W[:, :] = J
-    else:
-        W[:, :] = J.T
+    # Element loops, not W[:, :] = J: an array assignment compiles numpy's broadcasting
+    # and its error messages, seconds of first-use compiling for six rows.
+    for r in range(6):
+        for c in range(n):
+            if n > 6:
+                W[r, c] = J[r, c]
+            else:
+                W[c, r] = J[r, c]
     out[4, 0] = _pair_index(J, types, pairs)
     _jacobi_one(W, p, L, out)
     return out[:, 0], True

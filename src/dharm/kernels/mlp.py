@@ -13,7 +13,9 @@ last; the output is scaled by the limits: q = mid + half · y.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import prange
+
+from dharm.kernels._jit import njit
 
 
 def pack(params: np.ndarray, dims: np.ndarray) -> np.ndarray:
