@@ -5,8 +5,8 @@ kernel cache (``NUMBA_CACHE_DIR``) is a new empty folder for every run, so every
 the command needs is compiled. Warm: the same commands again on the cache the cold run
 filled. Figures: CPU seconds of the child (user + system, from ``getrusage``) — other
 processes on a shared machine inflate wall time, much less CPU time — and wall seconds.
-Python's bytecode goes to a private ``PYTHONPYCACHEPREFIX`` primed before timing (a cold
-row measures compiling kernels, not Python's own .pyc files). The copy of dharm measured
+dharm's Python bytecode is compiled before timing (a cold row measures compiling
+kernels, not Python's .pyc files). The copy of dharm measured
 is the one this interpreter imports. A cold run should print the compile notice on
 stderr and a warm one must not: the `notice` column says what was seen.
 
@@ -70,13 +70,12 @@ def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
     src = Path(dharm.__file__).resolve().parent.parent
     tmp = Path(tempfile.mkdtemp(prefix="dharm-startup-"))
     try:
-        env = C.clean_env(PYTHONPATH=src, PYTHONPYCACHEPREFIX=tmp / "pyc")
+        env = C.clean_env(PYTHONPATH=src)
         env.pop("PYTHONDONTWRITEBYTECODE", None)
         env.pop("DHARM_COMPILE_NOTICE", None)
-        # Prime Python's bytecode for every module the commands import.
-        prime = dict(env, NUMBA_CACHE_DIR=str(tmp / "prime"))
-        for name in names:
-            run([python, *COMMANDS[name][0]], prime)
+        # Python's own bytecode stays where Python keeps it (the installed packages' is
+        # there already); dharm's is compiled once here, so a cold row measures numba.
+        subprocess.run([python, "-m", "compileall", "-q", str(src / "dharm")], env=env)
         for name in names:
             argv, limit = COMMANDS[name]
             argv = [python, *argv]

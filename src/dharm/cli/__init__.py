@@ -62,6 +62,9 @@ def main(argv: list[str] | None = None) -> None:
     """Entry point of the `dharm` console script."""
     import typer
 
+    from dharm.kernels import notice
+
+    notice.expect_command(sys.argv[1:] if argv is None else argv)
     click = _click_exceptions()
     warnings.showwarning = _show_warning
     command = typer.main.get_command(app)

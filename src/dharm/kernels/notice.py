@@ -17,12 +17,15 @@ import sys
 import threading
 import time
 
-__all__ = ["AFTER", "expect", "install", "shown"]
+__all__ = ["AFTER", "TYPICAL", "expect", "expect_command", "install", "shown"]
 
 #: Seconds spent compiling before the notice appears [s].
 AFTER = 0.5
+#: How long a `dharm` command's first run usually compiles (CPU seconds on 2 cores,
+#: `benchmarks/bench_startup.py`); other commands and Python use the default.
+TYPICAL = {"check": "usually 20-40 s", "ik": "usually 10-15 s", "info": "usually 5-10 s"}
 
-_hint = "usually a few seconds"
+_hint = "usually 5-10 s"
 _lock = threading.Lock()
 _state = {"installed": False, "shown": False, "depth": 0, "spent": 0.0, "t0": 0.0}
 _timer: list = [None]
@@ -32,6 +35,13 @@ def expect(hint: str) -> None:
     """Set how long first-use compiling usually takes, in words (``"about 10 s"``)."""
     global _hint
     _hint = hint
+
+
+def expect_command(args) -> None:
+    """Set the hint for the `dharm` command named by the first word of `args`."""
+    name = next((a for a in args if not a.startswith("-")), "")
+    if name in TYPICAL:
+        expect(TYPICAL[name])
 
 
 def shown() -> bool:
