@@ -15,6 +15,9 @@ options and adds three things.
   process) is deleted and the kernel compiled afresh, with one line on stderr; a cache
   that cannot be written leaves the kernel uncached. numba alone raises a raw
   ``UnpicklingError`` on every run until the file is removed by hand.
+- **Stale code is never loaded.** numba checks an entry against its own source file
+  only, but a compiled kernel contains the kernels it calls; here an entry is stale once
+  any file of `dharm.kernels` changed.
 - **Twins get their own files.** ``njit(...)(other.py_func)`` (the thread-free twin of a
   parallel kernel) writes to its own cache entry: numba keys entries by source and
   signature only, so a twin could load the parallel build from the cache.
@@ -49,18 +52,36 @@ def _say(message: str) -> None:
         pass
 
 
+_STAMP: list = []
+
+
+def _kernels_stamp() -> tuple:
+    # (name, mtime, size) of every kernel source: a compiled kernel holds the code of the
+    # kernels it calls, possibly from other files, and numba checks only its own file.
+    if not _STAMP:
+        here = os.path.dirname(os.path.abspath(__file__))
+        stamp = []
+        for path in sorted(glob.glob(os.path.join(here, "*.py"))):
+            st = os.stat(path)
+            stamp.append((os.path.basename(path), st.st_mtime_ns, st.st_size))
+        _STAMP.append(tuple(stamp))
+    return _STAMP[0]
+
+
 class _Cache(FunctionCache):
-    """numba's per-function disk cache; an unreadable entry is removed and rebuilt."""
+    """numba's per-function disk cache; an unreadable entry is removed and rebuilt.
+
+    An entry is also stale once any kernel source changed (not only its own file).
+    """
 
     def __init__(self, py_func, suffix: str = ""):
         super().__init__(py_func)
-        if suffix:
-            f = self._cache_file
-            self._cache_file = IndexDataCacheFile(
-                cache_path=self._cache_path,
-                filename_base=self._impl.filename_base + suffix,
-                source_stamp=f._source_stamp,
-            )
+        f = self._cache_file
+        self._cache_file = IndexDataCacheFile(
+            cache_path=self._cache_path,
+            filename_base=self._impl.filename_base + suffix,
+            source_stamp=(f._source_stamp, _kernels_stamp()),
+        )
 
     def _files(self) -> list[str]:
         index = self._cache_file._index_path
