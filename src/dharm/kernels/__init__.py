@@ -15,5 +15,6 @@ PRISMATIC = 1
 #: core, and a parallel kernel costs seconds of compiling on first use (and a thread
 #: pool start) that a path of a few thousand samples never pays back.
 PARALLEL_FROM = 16384
-#: The same for IK targets, each 10 µs to a few ms of work.
-PARALLEL_IK_FROM = 256
+#: The same for IK targets (10 µs to a few ms each): `dharm check` re-solves a few
+#: thousand samples, which the serial twin does in a fraction of a second.
+PARALLEL_IK_FROM = 4096

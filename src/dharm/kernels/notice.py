@@ -23,7 +23,7 @@ __all__ = ["AFTER", "TYPICAL", "expect", "expect_command", "install", "shown"]
 AFTER = 0.5
 #: How long a `dharm` command's first run usually compiles (CPU seconds on 2 cores,
 #: `benchmarks/bench_startup.py`); other commands and Python use the default.
-TYPICAL = {"check": "usually 20-40 s", "ik": "usually 10-15 s", "info": "usually 5-10 s"}
+TYPICAL = {"check": "usually 30-60 s", "ik": "usually 10-20 s", "info": "usually 5-12 s"}
 
 _hint = "usually 5-10 s"
 _lock = threading.Lock()
