@@ -290,3 +290,18 @@ def test_info_table_cuts_nothing_at_80_columns(monkeypatch, capsys):
     code, out, _ = run(monkeypatch, capsys, "info", "ur5")
     assert code == 0 and "…" not in out and "d [m]" in out and "0.089159" in out
     assert max(len(line) for line in out.splitlines()) <= 80
+
+
+@pytest.mark.parametrize("command", ["ik", "escape"])
+def test_pose_angles_beyond_a_turn_without_deg_are_refused_with_a_hint(
+    monkeypatch, capsys, command
+):
+    extra = ["--from", "0,-1.5,1.5,-1.5,-1.5,0"] if command == "escape" else []
+    code, out, err = run(
+        monkeypatch, capsys, command, "ur5", "0.4", "0.1", "0.3", "180", "0", "0", *extra
+    )
+    assert code == 2 and out == ""
+    assert (
+        err.strip()
+        == "dharm: error: pose: ROLL = 180 rad is more than a full turn: did you mean --deg?"
+    )

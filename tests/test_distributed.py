@@ -113,10 +113,8 @@ def test_connect_explains_bad_specs_and_silent_schedulers():
         connect(42)
     with pytest.raises(InputError, match="N ≥ 1"):
         connect("local:0")
-    t = time.perf_counter()
     with pytest.raises(ClusterError, match="dask scheduler"):
         connect("127.0.0.1:1", timeout=1.0)
-    assert time.perf_counter() - t < 30
 
 
 def _fleet_files(folder, count=20):

@@ -109,3 +109,25 @@ def on_cluster(spec, work):
 
     with session(spec) as client:
         return work(client)
+
+
+def target_pose(values: list[float], degrees: bool):
+    """Return T (4, 4) from X Y Z ROLL PITCH YAW [m; rad, or deg with --deg].
+
+    Without --deg an angle beyond a full turn is refused with a hint: 180 read as
+    radians is a pose nobody meant.
+    """
+    import math
+
+    from dharm.errors import InputError
+    from dharm.se3 import pose
+
+    if len(values) != 6:
+        raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(values)}")
+    if not degrees:
+        for label, v in zip(("ROLL", "PITCH", "YAW"), values[3:], strict=True):
+            if abs(v) > 2 * math.pi:
+                raise InputError(
+                    f"pose: {label} = {v:g} rad is more than a full turn: did you mean --deg?"
+                )
+    return pose(values[:3], rpy=values[3:], degrees=degrees)

@@ -4,7 +4,18 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import DEG, JSON, NUMBERS, ROBOT, TIP, app, joint_values, numbers, print_json
+from dharm.cli._common import (
+    DEG,
+    JSON,
+    NUMBERS,
+    ROBOT,
+    TIP,
+    app,
+    joint_values,
+    numbers,
+    print_json,
+    target_pose,
+)
 
 
 @app.command(context_settings=NUMBERS)
@@ -74,14 +85,11 @@ def ik(
 
     from dharm.errors import InputError
     from dharm.io.files import load
-    from dharm.se3 import pose
 
     r = load(robot, tip=tip)
-    if len(pose_values) != 6:
-        raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(pose_values)}")
     if copies and not all_solutions:
         raise InputError("--copies: lists the copies of --all's solutions; add --all")
-    T = pose(pose_values[:3], rpy=pose_values[3:], degrees=deg)
+    T = target_pose(pose_values, deg)
     q_from = None
     if start is not None:
         q_from = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")

@@ -19,6 +19,7 @@ from dharm.cli._common import (
     numbers,
     on_cluster,
     print_json,
+    target_pose,
 )
 
 
@@ -192,16 +193,12 @@ def escape(
     as_json: bool = JSON,
 ) -> None:
     """Find the tool displacement that best moves the arm away from a singularity."""
-    from dharm.errors import InputError
     from dharm.io.files import load
-    from dharm.se3 import pose
     from dharm.singularity.escapes import escape as find_escape
 
     r = load(robot, tip=tip)
-    if len(pose_values) != 6:
-        raise InputError(f"pose: expected 6 numbers X Y Z ROLL PITCH YAW, got {len(pose_values)}")
     q_now = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")
-    T = pose(pose_values[:3], rpy=pose_values[3:], degrees=deg)
+    T = target_pose(pose_values, deg)
     e = find_escape(r, T, q_now, margin, measure=measure, max_step=max_step)
     data = {
         "direction": e.direction.tolist(),
