@@ -18,7 +18,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     report.json means the whole set is there. Raises `OutputError` when `out_dir`
     cannot be created or written, before anything is written.
     """
-    from dharm.io.atomic import atomic_path, ensure_folder, write_text
+    from dharm.io.atomic import ensure_folder, write_text
     from dharm.io.jsontext import dumps
     from dharm.io.trajectory import write_csv, write_mat, write_ros_json
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
@@ -58,11 +58,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     axes[0].legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     files.append(out / "measures.png")
-    try:
-        with atomic_path(files[-1]) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
+    _save_figure(plt, fig, files[-1])
     fig, ax = plt.subplots(figsize=(9, 3.5))
     plot_joint_speeds(
         traj.t,
@@ -74,12 +70,19 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     )
     fig.tight_layout()
     files.append(out / "joint_speeds.png")
-    try:
-        with atomic_path(files[-1]) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
+    _save_figure(plt, fig, files[-1])
     files.append(write_report_html(result, out / "report.html"))
     report = dumps(result.summary(), indent=2)
     files.insert(0, write_text(out / "report.json", report))
     return files
+
+
+def _save_figure(plt, fig, path) -> None:
+    # Whole or absent: through a temporary name; the figure is closed either way.
+    from dharm.io.atomic import atomic_path
+
+    try:
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, dpi=110)
+    finally:
+        plt.close(fig)
