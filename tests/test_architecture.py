@@ -1,0 +1,242 @@
+"""The layout DESIGN.md draws: layers that import only downwards, and no import circle.
+
+The import graph is read from the source with `ast`, never by importing it. Only
+module-level imports count (also those under a module-level ``if`` or ``try``): an
+import inside a function runs when the function does, and is the documented lazy
+exception (`Robot`'s facade methods, plotting, optional extras). Imports under
+``if TYPE_CHECKING:`` never run and are left out.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+
+#: DESIGN.md's layers, bottom to top: a module imports only from its own layer or a
+#: lower one. A name is the first component below ``dharm`` (a package or a module).
+#: `_repr` and `_version` are private helpers beside `errors`; `todh` (a Robot's DH
+#: description) takes a Robot, so it sits above `robot`, beside `diagnostics`.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("kernels",),
+    ("errors", "_repr", "_version"),
+    ("checks",),
+    ("se3",),
+    ("dh",),
+    ("robot",),
+    ("diagnostics", "todh"),
+    ("models",),
+    ("io",),
+    ("ik",),
+    ("singularity",),
+    ("motion",),
+    ("calibrate",),
+    ("bringup",),
+    ("learn",),
+    ("distributed",),
+    ("viz",),
+    ("app",),
+    ("cli",),
+)
+#: The package root (the public facade) and ``python -m dharm`` stand above every layer.
+TOP = ("dharm", "dharm.__main__")
+
+
+# ----------------------------------------------------------------------------- the graph
+def modules(src: Path, package: str = "dharm") -> dict[str, tuple[Path, bool]]:
+    """Return {dotted module name: (file, is a package __init__)} below src/package."""
+    out = {}
+    for path in sorted((src / package).rglob("*.py")):
+        parts = list(path.relative_to(src).with_suffix("").parts)
+        is_package = parts[-1] == "__init__"
+        if is_package:
+            parts = parts[:-1]
+        out[".".join(parts)] = (path, is_package)
+    return out
+
+
+def _module_level(tree: ast.Module):
+    # Import statements that run when the module is imported: the top level, and the
+    # bodies of module-level if/try blocks; not functions or classes, not TYPE_CHECKING.
+    todo = list(tree.body)
+    while todo:
+        node = todo.pop(0)
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node
+        elif isinstance(node, ast.If):
+            if "TYPE_CHECKING" in ast.unparse(node.test):
+                todo[:0] = node.orelse
+            else:
+                todo[:0] = node.body + node.orelse
+        elif isinstance(node, ast.Try):
+            handlers = [s for h in node.handlers for s in h.body]
+            todo[:0] = node.body + handlers + node.orelse + node.finalbody
+
+
+def _targets(name: str, is_package: bool, node, known, package: str) -> list[str]:
+    # The modules of `package` an import statement loads: `from a import b` loads a.b
+    # when that is a module, else a itself.
+    if isinstance(node, ast.Import):
+        return [a.name for a in node.names if a.name.split(".")[0] == package]
+    if node.level:
+        base = name.split(".") if is_package else name.split(".")[:-1]
+        base = base[: len(base) - (node.level - 1)]
+        origin = ".".join(base + ([node.module] if node.module else []))
+    else:
+        origin = node.module or ""
+        if origin.split(".")[0] != package:
+            return []
+    return [f"{origin}.{a.name}" if f"{origin}.{a.name}" in known else origin for a in node.names]
+
+
+def import_graph(src: Path, package: str = "dharm") -> dict[str, dict[str, int]]:
+    """Return {module: {imported module: line}} for the module-level imports of `package`."""
+    known = modules(src, package)
+    graph: dict[str, dict[str, int]] = {}
+    for name, (path, is_package) in known.items():
+        edges: dict[str, int] = {}
+        for node in _module_level(ast.parse(path.read_text(encoding="utf-8"))):
+            for target in _targets(name, is_package, node, known, package):
+                if target != name:
+                    edges.setdefault(target, node.lineno)
+        graph[name] = edges
+    return graph
+
+
+def circles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """Return one closed import path for each group of modules that import each other."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    groups: list[list[str]] = []
+
+    def visit(v: str) -> None:  # Tarjan's strongly connected components
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, {}):
+            if w not in graph:
+                continue
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            group = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                group.append(w)
+                if w == v:
+                    break
+            if len(group) > 1:
+                groups.append(group)
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return [_closed_path(graph, sorted(g)) for g in groups]
+
+
+def _closed_path(graph, group: list[str]) -> list[str]:
+    # A shortest way from the group's first module back to itself, inside the group.
+    start, members = group[0], set(group)
+    paths, seen = [[start]], {start}
+    while paths:
+        path = paths.pop(0)
+        for w in sorted(graph[path[-1]]):
+            if w == start:
+                return [*path, start]
+            if w in members and w not in seen:
+                seen.add(w)
+                paths.append([*path, w])
+    return group
+
+
+def layer(name: str) -> int:
+    """Return the index in LAYERS of a dotted module name (TOP ones above all)."""
+    if name in TOP:
+        return len(LAYERS)
+    first = name.split(".")[1]
+    for i, names in enumerate(LAYERS):
+        if first in names:
+            return i
+    raise KeyError(name)
+
+
+def upward(graph: dict[str, dict[str, int]], known, src: Path = SRC) -> list[str]:
+    """Return 'file:line: a imports b, a higher layer' for every import up the layers."""
+    out = []
+    for a, edges in sorted(graph.items()):
+        for b, line in sorted(edges.items()):
+            if layer(b) > layer(a):
+                path = known[a][0].relative_to(src)
+                out.append(f"{path}:{line}: {a} imports {b}, a higher layer")
+    return out
+
+
+# ----------------------------------------------------------------------------- the tests
+GRAPH = import_graph(SRC)
+KNOWN = modules(SRC)
+
+
+def test_every_module_has_a_layer():
+    unplaced = []
+    for name in KNOWN:
+        try:
+            layer(name)
+        except KeyError:
+            unplaced.append(name)
+    assert not unplaced, f"place these in LAYERS (as DESIGN.md does): {unplaced}"
+
+
+def test_no_import_circle():
+    found = circles(GRAPH)
+    assert not found, "import circles: " + "; ".join(" → ".join(c) for c in found)
+
+
+def test_layers_import_only_downwards():
+    found = upward(GRAPH, KNOWN)
+    assert not found, "upward imports:\n" + "\n".join(found)
+
+
+def test_the_graph_sees_the_imports_it_should():
+    # The graph reads relative, absolute and `from package import module` forms.
+    assert "dharm.robot" in GRAPH["dharm"]
+    assert "dharm.kernels._jit" in GRAPH["dharm.kernels.chain"]
+    assert all(t.startswith("dharm") for edges in GRAPH.values() for t in edges)
+
+
+@pytest.fixture
+def toy(tmp_path):
+    # A package with a circle motion ↔ viz (one import relative, under try), an
+    # upward import from kernels, a lazy import inside a function and a TYPE_CHECKING import.
+    pkg = tmp_path / "dharm"
+    (pkg / "kernels").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "kernels" / "__init__.py").write_text("")
+    (pkg / "kernels" / "k.py").write_text("from dharm.robot import Robot\n")
+    (pkg / "robot.py").write_text(
+        "from typing import TYPE_CHECKING\n"
+        "if TYPE_CHECKING:\n    from dharm.cli import app\n"
+        "def f():\n    from dharm.viz import plot\n"
+    )
+    (pkg / "motion.py").write_text("try:\n    from . import viz\nexcept ImportError:\n    pass\n")
+    (pkg / "viz.py").write_text("import dharm.motion\n")
+    return tmp_path
+
+
+def test_a_circle_and_an_upward_import_are_found(toy):
+    graph = import_graph(toy)
+    assert circles(graph) == [["dharm.motion", "dharm.viz", "dharm.motion"]]
+    assert graph["dharm.kernels.k"] == {"dharm.robot": 1}
+    assert graph["dharm.robot"] == {}  # lazy and TYPE_CHECKING imports do not count
+    assert upward(graph, modules(toy), toy) == [
+        "dharm/kernels/k.py:1: dharm.kernels.k imports dharm.robot, a higher layer",
+        "dharm/motion.py:2: dharm.motion imports dharm.viz, a higher layer",
+    ]
