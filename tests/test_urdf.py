@@ -50,7 +50,7 @@ class PinChain:
             pin.buildReducedModel(full, off_chain, pin.neutral(full)) if off_chain else full
         )
         self.data = self.model.createData()
-        self.frame = self.model.getFrameId(tip)
+        self.frame = self.model.getFrameId(tip, pin.FrameType.BODY)
         assert self.frame < self.model.nframes, f"pinocchio has no frame {tip}"
         ids = [self.model.getJointId(name) for name in robot.joint_names]
         self.idx_q = [self.model.idx_qs[j] for j in ids]
@@ -369,7 +369,7 @@ BAD = {
             + _joint("copy", "revolute", "b", "c", axis="0 0 1", extra='<mimic joint="j1"/>'),
             TWO,
         ),
-        {},
+        {"tip_link": "c"},  # by default the chain stops before a mimic joint
         ["'copy'", "mimic"],
     ),
     "two-parents": (

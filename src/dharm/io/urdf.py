@@ -19,6 +19,7 @@ import numpy as np
 
 from dharm.errors import InputError, URDFError
 from dharm.io.fields import MAX_LENGTH, MAX_MAGNITUDE, shown, strict_float
+from dharm.io.urdf_tip import default_tip
 from dharm.robot import DEFAULT_SPEED, PRISMATIC, REVOLUTE, Robot
 from dharm.se3 import as_xyz_rpy, pose
 
@@ -38,8 +39,11 @@ def load_urdf(
 ) -> Robot:
     """Return the serial chain of the URDF file `path` from `base_link` to `tip_link`.
 
-    `base_link` defaults to the tree's root link, `tip_link` to the single leaf below
-    it (a branching tree needs `tip_link`). Revolute, continuous and prismatic joints
+    `base_link` defaults to the tree's root link, `tip_link` to the end of the arm
+    below it: the single leaf once gripper joints (named finger, gripper, jaw, ...; or
+    mimic joints) and what hangs below them are left out, as the description says
+    (`dharm.io.urdf_tip`); an arm with two ends (two arms, two tool frames) needs
+    `tip_link`, and the error names the candidates. Revolute, continuous and prismatic joints
     with any axis become the robot's joints (named as in the file); fixed joints fold
     into the fixed transforms. Limits are read from ``<limit lower upper velocity>``
     [rad, m, rad/s, m/s]. A revolute or prismatic joint needs lower and upper (as
@@ -57,7 +61,10 @@ def load_urdf(
     tree = _Tree(p, root)
     base = base_link if base_link is not None else tree.root_link()
     tree.require_link(base, "base link")
-    tip = tip_link if tip_link is not None else tree.single_leaf(base)
+    left_out: list[str] = []
+    if tip_link is None:
+        tip_link, left_out = default_tip(p, tree.child_links, tree.parent_joint, base)
+    tip = tip_link
     tree.require_link(tip, "tip link")
     chain = tree.path(base, tip)
 
@@ -109,7 +116,8 @@ def load_urdf(
         tool=np.eye(4),
         directions=np.ones(n),
         dh=None,
-        description=f"{name}: {n}-joint chain {base} → {tip} of a URDF file",
+        description=f"{name}: {n}-joint chain {base} → {tip} of a URDF file"
+        + (f" (gripper joints {', '.join(left_out)} left out)" if left_out else ""),
         source=f"URDF {p} ({base} → {tip})",
     )
 
@@ -214,22 +222,6 @@ class _Tree:
         if name not in self.child_links:
             known = self.links
             raise URDFError(f"{self.p}: {what} {name!r} does not exist: expected one of {known}")
-
-    def single_leaf(self, base: str) -> str:
-        self.require_link(base, "base link")
-        leaves, stack = [], [base]
-        while stack:
-            k = stack.pop()
-            kids = self.child_links[k]
-            if not kids:
-                leaves.append(k)
-            stack.extend(reversed(kids))
-        if len(leaves) != 1:
-            raise URDFError(
-                f"{self.p}: the tree branches below link {base!r}: pass tip_link, one of the "
-                f"candidate tip links {leaves}"
-            )
-        return leaves[0]
 
     def path(self, base: str, tip: str) -> list[ET.Element]:
         chain, k = [], tip
