@@ -45,7 +45,11 @@ def default_tip(p, child_links: dict, parent_joint: dict, base: str) -> tuple[st
     if not any(moving for _, moving in leaves):  # nothing but a gripper: keep it all
         leaves, left_out = _leaves(child_links, parent_joint, base, prune=False)
     sets = [set(moving) for _, moving in leaves]
-    tips = [leaf for (leaf, _), s in zip(leaves, sets) if not any(s < other for other in sets)]
+    tips = [
+        leaf
+        for (leaf, _), s in zip(leaves, sets, strict=True)
+        if not any(s < other for other in sets)
+    ]
     if len(tips) == 1:
         return tips[0], left_out
     fingers = f" (gripper joints left out: {left_out})" if left_out else ""
