@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dharm.singularity.kinds import Reading, Scene
+from dharm.singularity.kinds.base import Reading, Scene
 from dharm.singularity.kinds.elbow import stretch
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from dharm.singularity.kinds import Reading, Scene
+from dharm.singularity.kinds.base import Reading, Scene
+from dharm.singularity.kinds.geometry import wrist_centre
 
 
 def shoulder_point(scene: Scene) -> np.ndarray:
@@ -25,8 +26,6 @@ def stretch(scene: Scene, m: int) -> str:
     does not change that distance."""
     if scene.wrist is None or scene.robot.joint_types[m] != "revolute":
         return ""
-    from dharm.singularity.kinds.geometry import wrist_centre
-
     q = scene.q.copy()
     q[m] += np.pi
     frames = scene.robot.joint_frames(q)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dharm.singularity.kinds import Reading, Scene
+from dharm.singularity.kinds.base import Reading, Scene
 
 #: Distances below this share of the reach count as zero.
 _TOL = 1e-6
