@@ -27,6 +27,7 @@ import numpy as np
 
 from dharm.dh import Convention
 from dharm.errors import ModelError
+from dharm.robot import Robot
 from dharm.se3 import inverse
 
 #: Axes closer than this to parallel [rad] are treated as parallel.
@@ -155,8 +156,6 @@ def to_dh(robot, convention="standard"):
 
     Raises ModelError naming the joint pair whose axes prevent a DH description.
     """
-    from dharm.robot import Robot
-
     conv = Convention.parse(convention)
     D = dh_frames(robot, conv)
     rows = _rows(D, conv)

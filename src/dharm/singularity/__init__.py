@@ -19,7 +19,8 @@ from dharm.singularity.figures import (
     state,
     watched_groups,
 )
-from dharm.singularity.scan import SingularityMap, scan
+from dharm.singularity.grid_map import SingularityMap
+from dharm.singularity.scan import scan
 from dharm.singularity.watched import (
     WatchedAxes,
     WatchedPair,

@@ -1,28 +1,20 @@
-"""Singularity maps: the four measures over a grid of a few joints, the others held fixed."""
+"""Singularity maps: the four measures over a grid of a few joints, the others held fixed.
+
+`scan` computes the grid in compiled chunks (here or on a Dask cluster); the result and
+its file format are `dharm.singularity.grid_map.SingularityMap`.
+"""
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from dharm._repr import short_repr
-from dharm._version import __version__
 from dharm.errors import DharmError, InputError
 from dharm.se3 import check_finite
-from dharm.singularity.figures import (
-    CRITICAL,
-    WARNING,
-    Thresholds,
-    _k,
-    _pairs,
-    state,
-    watched_groups,
-)
+from dharm.singularity.figures import Thresholds, _k, _pairs, watched_groups
+from dharm.singularity.grid_map import FIGURES, SingularityMap
 
 __all__ = ["DEFAULT_CHUNK", "MAX_POINTS", "SingularityMap", "scan"]
 
@@ -32,203 +24,6 @@ DEFAULT_CHUNK = 1 << 18
 #: Largest grid `scan` computes unless told otherwise: the map keeps five float64
 #: figures per point (40 bytes), so 2e8 points take 8 GB.
 MAX_POINTS = 200_000_000
-
-_FIGURES = ("sigma_min", "sigma_max", "condition", "manipulability", "parallel_index")
-_FORMAT = "dharm.SingularityMap"
-_FORMAT_VERSION = 1
-
-
-@dataclass(frozen=True, eq=False)
-class SingularityMap:
-    """The singularity measures of a robot over a grid of joint values.
-
-    robot: the robot's name. joint_names: all its joints. joints: the scanned joints, in
-    axis order; units: "rad" or "m" for each. axes: one 1-D grid per scanned joint [rad
-    or m]. fixed (n,): the values of the other joints [rad, m] (the entries of scanned
-    joints are ignored). sigma_min, sigma_max, condition, manipulability,
-    parallel_index: arrays of shape ``tuple(len(a) for a in axes)``, indexed in the
-    order of `joints` (see `dharm.singularity.Measures` for their meaning and units).
-    watched: the joint groups P compared. thresholds: what `states` uses.
-    """
-
-    __repr__ = short_repr
-
-    robot: str
-    joint_names: tuple[str, ...]
-    joints: tuple[str, ...]
-    units: tuple[str, ...]
-    axes: tuple[np.ndarray, ...]
-    fixed: np.ndarray
-    sigma_min: np.ndarray
-    sigma_max: np.ndarray
-    condition: np.ndarray
-    manipulability: np.ndarray
-    parallel_index: np.ndarray
-    watched: tuple[tuple[str, ...], ...]
-    thresholds: Thresholds
-
-    def __post_init__(self):
-        shape = tuple(len(a) for a in self.axes)
-        for name in _FIGURES:
-            if np.shape(getattr(self, name)) != shape:
-                raise InputError(
-                    f"SingularityMap.{name}: expected shape {shape}, "
-                    f"got {np.shape(getattr(self, name))}"
-                )
-        for name in ("fixed", *_FIGURES):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
-        object.__setattr__(self, "axes", tuple(_frozen(a) for a in self.axes))
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """Grid shape (n1, n2, …), one entry per scanned joint."""
-        return tuple(len(a) for a in self.axes)
-
-    def states(self) -> np.ndarray:
-        """Return the state of every grid point (int8, `shape`): 0 normal, 1 warning, 2 critical."""
-        return state(self, self.thresholds)
-
-    def critical_region(self) -> np.ndarray:
-        """Return a boolean mask (`shape`) of the grid points past a critical threshold."""
-        return self.states() == CRITICAL
-
-    def warning_region(self) -> np.ndarray:
-        """Return a boolean mask (`shape`) of the points in the warning band only.
-
-        Critical points are not included: ``warning_region() | critical_region()`` is
-        every point that is not normal.
-        """
-        return self.states() == WARNING
-
-    def q_at(self, index) -> np.ndarray:
-        """Return the configuration (n,) [rad, m] of the grid point at `index` (one int per axis)."""
-        index = tuple(np.atleast_1d(index))
-        if len(index) != len(self.axes):
-            raise InputError(f"index: expected {len(self.axes)} integers, got {index}")
-        q = np.array(self.fixed)
-        for name, axis, i in zip(self.joints, self.axes, index, strict=True):
-            q[self.joint_names.index(name)] = axis[i]
-        return q
-
-    def save(self, path) -> Path:
-        """Write the map to `path` (used as given; ``.npz`` is the natural suffix); return it.
-
-        The file is a numpy ``.npz`` archive: one array per figure, ``axis_0``… for the
-        grids, ``fixed``, and ``metadata``, a JSON string with the robot, the joints,
-        their units, the watched groups, the thresholds and the format version. A path
-        ending in ``.mat`` writes a MATLAB file with the same variables (and the joint
-        names as cell arrays), for MATLAB users; `load` reads both.
-        """
-        path = Path(path)
-        meta = {
-            "format": _FORMAT,
-            "version": _FORMAT_VERSION,
-            "dharm": __version__,
-            "robot": self.robot,
-            "joint_names": list(self.joint_names),
-            "joints": list(self.joints),
-            "units": list(self.units),
-            "watched": [list(g) for g in self.watched],
-            "thresholds": self.thresholds.to_dict(),
-        }
-        arrays = {name: getattr(self, name) for name in _FIGURES}
-        arrays.update({f"axis_{i}": a for i, a in enumerate(self.axes)})
-        if path.suffix.lower() == ".mat":
-            from dharm.io.matlab import write_mat
-
-            named = {"joint_names": list(self.joint_names), "joints": list(self.joints)}
-            return write_mat(
-                path,
-                {"metadata": json.dumps(meta), "fixed": self.fixed, **arrays, **named},
-                error=InputError,
-            )
-        from dharm.io.atomic import atomic_path
-
-        with atomic_path(path, error=InputError) as tmp, open(tmp, "wb") as f:
-            np.savez(f, metadata=np.array(json.dumps(meta)), fixed=self.fixed, **arrays)
-        return path
-
-    @classmethod
-    def _load_mat(cls, path) -> SingularityMap:
-        from dharm.io.matlab import read_mat
-
-        data = read_mat(path)
-        try:
-            meta = json.loads(data["metadata"])
-            if meta.get("format") != _FORMAT:
-                raise KeyError("format")
-            axes = tuple(
-                np.ravel(data[f"axis_{i}"]).astype(float) for i in range(len(meta["joints"]))
-            )
-            shape = tuple(len(a) for a in axes)
-            arrays = {name: np.asarray(data[name], dtype=float).reshape(shape) for name in _FIGURES}
-            return cls(
-                robot=meta["robot"],
-                joint_names=tuple(meta["joint_names"]),
-                joints=tuple(meta["joints"]),
-                units=tuple(meta["units"]),
-                axes=axes,
-                fixed=np.ravel(data["fixed"]).astype(float),
-                watched=tuple(tuple(g) for g in meta["watched"]),
-                thresholds=Thresholds.from_dict(meta["thresholds"]),
-                **arrays,
-            )
-        except (KeyError, TypeError, ValueError, json.JSONDecodeError) as exc:
-            raise InputError(
-                f"{path}: expected a singularity map written by SingularityMap.save ({exc})"
-            ) from None
-
-    @classmethod
-    def load(cls, path) -> SingularityMap:
-        """Read a map written by `save`. Raises InputError if the file is not one."""
-        path = Path(path)
-        if path.suffix.lower() == ".mat":
-            return cls._load_mat(path)
-        try:
-            data = np.load(path, allow_pickle=False)
-            if not isinstance(data, np.lib.npyio.NpzFile):
-                raise ValueError("a single array, not an .npz archive")
-            with data:
-                meta = json.loads(str(data["metadata"]))
-                if meta.get("format") != _FORMAT:
-                    raise KeyError("format")
-                if meta.get("version", 0) > _FORMAT_VERSION:
-                    raise InputError(
-                        f"{path}: singularity map format {meta['version']} is newer than "
-                        f"this dharm reads ({_FORMAT_VERSION}); upgrade dharm"
-                    )
-                axes = tuple(np.array(data[f"axis_{i}"]) for i in range(len(meta["joints"])))
-                arrays = {name: np.array(data[name]) for name in _FIGURES}
-                fixed = np.array(data["fixed"])
-        except (KeyError, ValueError, OSError, json.JSONDecodeError) as exc:
-            if isinstance(exc, (InputError, FileNotFoundError)):
-                raise
-            raise InputError(
-                f"{path}: expected a singularity map written by SingularityMap.save ({exc})"
-            ) from None
-        try:
-            return cls(
-                robot=meta["robot"],
-                joint_names=tuple(meta["joint_names"]),
-                joints=tuple(meta["joints"]),
-                units=tuple(meta["units"]),
-                axes=axes,
-                fixed=fixed,
-                watched=tuple(tuple(g) for g in meta["watched"]),
-                thresholds=Thresholds.from_dict(meta["thresholds"]),
-                **arrays,
-            )
-        except (KeyError, TypeError) as exc:
-            raise InputError(f"{path}: singularity map metadata lacks or garbles {exc}") from None
-
-
-def _frozen(a) -> np.ndarray:
-    # Copy what is writeable rather than freeze an array the caller still holds.
-    a = np.asarray(a, dtype=np.float64)
-    if a.flags.writeable:
-        a = a.copy()
-        a.flags.writeable = False
-    return a
 
 
 def scan(
@@ -316,7 +111,7 @@ def scan(
             out[:, start : start + count] = _scan_chunk(*args, start, count)
     out.flags.writeable = False
     shape = tuple(int(s) for s in sizes)
-    figures = {name: out[r].reshape(shape) for r, name in enumerate(_FIGURES)}
+    figures = {name: out[r].reshape(shape) for r, name in enumerate(FIGURES)}
     units = tuple("rad" if robot.joint_types[i] == "revolute" else "m" for i in idx)
     return SingularityMap(
         robot=robot.name,
