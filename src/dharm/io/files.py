@@ -40,7 +40,7 @@ def save(robot, path) -> Path:
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix == ".urdf":
-        from dharm.io.urdf import write_urdf
+        from dharm.io.urdf_write import write_urdf
 
         write_urdf(robot, p)
     elif suffix in ROBOT_FILE_SUFFIXES:

@@ -1,4 +1,4 @@
-"""URDF import and export: the serial chain of a URDF file as a Robot, and any Robot as URDF.
+"""URDF import: the serial chain of a URDF file as a Robot (export: `dharm.io.urdf_write`).
 
 Import compiles the chain from `base_link` to `tip_link` into the canonical form
 ``F_0 · M_1(q_1) · F_1 · … · M_n(q_n) · F_n``: each moving joint's ``<origin>`` is
@@ -11,7 +11,6 @@ fold into the neighbouring fixed transforms. Only the chain's joints are read in
 from __future__ import annotations
 
 import math
-import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -20,8 +19,10 @@ import numpy as np
 from dharm.errors import InputError, URDFError
 from dharm.io.fields import MAX_LENGTH, MAX_MAGNITUDE, shown, strict_float
 from dharm.io.urdf_tip import default_tip
+from dharm.io.urdf_tree import Tree, element, read_xml
+from dharm.io.urdf_write import write_urdf  # noqa: F401  (dharm.io.urdf.write_urdf stays importable)
 from dharm.robot import DEFAULT_SPEED, PRISMATIC, REVOLUTE, Robot
-from dharm.se3 import as_xyz_rpy, pose
+from dharm.se3 import pose
 
 _MOVING = {"revolute": REVOLUTE, "continuous": REVOLUTE, "prismatic": PRISMATIC}
 _RX_PI = np.diag([1.0, -1.0, -1.0])
@@ -29,7 +30,6 @@ _RX_PI = np.diag([1.0, -1.0, -1.0])
 _CONTINUOUS = (-math.pi, math.pi)
 
 
-# ----------------------------------------------------------------------------- import
 def load_urdf(
     path,
     *,
@@ -57,8 +57,8 @@ def load_urdf(
     """
     fallback = _check_default_limits(default_limits)
     p = Path(path)
-    root = _read_xml(p)
-    tree = _Tree(p, root)
+    root = read_xml(p)
+    tree = Tree(p, root)
     base = base_link if base_link is not None else tree.root_link()
     tree.require_link(base, "base link")
     left_out: list[str] = []
@@ -82,7 +82,7 @@ def load_urdf(
                 f"{p}: joint {jname!r} on the chain {base!r} → {tip!r} has type {kind!r}: "
                 "expected revolute, continuous, prismatic or fixed"
             )
-        if _child(joint, "mimic") is not None:
+        if element(joint, "mimic") is not None:
             raise URDFError(
                 f"{p}: joint {jname!r} on the chain {base!r} → {tip!r} is a mimic joint: "
                 "mimic joints are not supported on the chain"
@@ -122,132 +122,8 @@ def load_urdf(
     )
 
 
-def _local(tag) -> str:
-    # Tolerate a default XML namespace on URDF elements.
-    return tag.rsplit("}", 1)[-1] if isinstance(tag, str) else ""
-
-
-def _children(el: ET.Element, name: str) -> list[ET.Element]:
-    return [c for c in el if _local(c.tag) == name]
-
-
-def _child(el: ET.Element, name: str) -> ET.Element | None:
-    found = _children(el, name)
-    return found[0] if found else None
-
-
-def _read_xml(p: Path) -> ET.Element:
-    try:
-        root = ET.parse(p).getroot()
-    except OSError as exc:
-        raise URDFError(f"{p}: cannot read the URDF file ({exc.strerror or exc})") from None
-    except ET.ParseError as exc:
-        line, col = exc.position
-        raise URDFError(
-            f"{p}: not valid XML at line {line}, column {col + 1}: {shown(str(exc))}"
-        ) from None
-    except (LookupError, ValueError, UnicodeError) as exc:  # encoding="bogus" and the like
-        raise URDFError(f"{p}: cannot decode the URDF file ({shown(str(exc))})") from None
-    except RecursionError:
-        raise URDFError(f"{p}: elements nested too deeply to be a URDF file") from None
-    if _local(root.tag) != "robot":
-        raise URDFError(f"{p}: expected a <robot> root element, got <{_local(root.tag)}>")
-    return root
-
-
-class _Tree:
-    """The kinematic tree of a URDF file: links, joints, and parent links."""
-
-    def __init__(self, p: Path, root: ET.Element):
-        self.p = p
-        self.links: list[str] = []
-        for link in _children(root, "link"):
-            lname = link.get("name")
-            if not lname:
-                raise URDFError(f"{p}: a <link> has no name: expected <link name='...'>")
-            if lname in self.links:
-                raise URDFError(f"{p}: link {lname!r} is defined twice: expected unique link names")
-            self.links.append(lname)
-        known = set(self.links)
-        self.parent_joint: dict[str, ET.Element] = {}  # child link -> joint
-        self.child_links: dict[str, list[str]] = {k: [] for k in self.links}
-        joint_names = set()
-        for joint in _children(root, "joint"):
-            jname = joint.get("name")
-            if not jname:
-                raise URDFError(f"{p}: a <joint> has no name: expected <joint name='...'>")
-            if jname in joint_names:
-                raise URDFError(f"{p}: joint {jname!r} is defined twice: expected unique names")
-            joint_names.add(jname)
-            ends = []
-            for end in ("parent", "child"):
-                el = _child(joint, end)
-                lname = el.get("link") if el is not None else None
-                if lname is None:
-                    raise URDFError(f"{p}: joint {jname!r}: expected a <{end} link='...'> element")
-                if lname not in known:
-                    raise URDFError(
-                        f"{p}: joint {jname!r}: {end} link {lname!r} does not exist: "
-                        f"expected one of the file's <link> names"
-                    )
-                ends.append(lname)
-            parent, child = ends
-            if child in self.parent_joint:
-                other = self.parent_joint[child].get("name")
-                raise URDFError(
-                    f"{p}: link {child!r} has two parents (joints {other!r} and {jname!r}): "
-                    "expected a tree, each link the child of at most one joint"
-                )
-            self.parent_joint[child] = joint
-            self.child_links[parent].append(child)
-        self.roots = [k for k in self.links if k not in self.parent_joint]
-        reached, stack = set(), list(self.roots)
-        while stack:
-            k = stack.pop()
-            reached.add(k)
-            stack.extend(self.child_links[k])
-        cyclic = [k for k in self.links if k not in reached]
-        if cyclic:
-            raise URDFError(f"{p}: links {cyclic} form a cycle: expected a tree of links")
-
-    def root_link(self) -> str:
-        if len(self.roots) != 1:
-            raise URDFError(
-                f"{self.p}: expected one root link, got {self.roots or 'none'}: "
-                "pass base_link to choose the chain's base"
-            )
-        return self.roots[0]
-
-    def require_link(self, name: str, what: str) -> None:
-        if name not in self.child_links:
-            known = self.links
-            raise URDFError(f"{self.p}: {what} {name!r} does not exist: expected one of {known}")
-
-    def path(self, base: str, tip: str) -> list[ET.Element]:
-        chain, k = [], tip
-        while k != base:
-            joint = self.parent_joint.get(k)
-            if joint is None:
-                below = self._below(base)
-                raise URDFError(
-                    f"{self.p}: tip link {tip!r} is not below base link {base!r}: "
-                    f"expected one of {below}"
-                )
-            chain.append(joint)
-            k = _child(joint, "parent").get("link")
-        return chain[::-1]
-
-    def _below(self, base: str) -> list[str]:
-        out, stack = [], list(self.child_links[base])
-        while stack:
-            k = stack.pop()
-            out.append(k)
-            stack.extend(self.child_links[k])
-        return out
-
-
 def _numbers(p: Path, joint: ET.Element, tag: str, attr: str, default: str) -> np.ndarray:
-    el = _child(joint, tag)
+    el = element(joint, tag)
     text = default if el is None else el.get(attr, default)
     values = [strict_float(s) for s in text.split()]
     if len(values) != 3 or None in values:
@@ -310,7 +186,7 @@ def _check_default_limits(default_limits):
 
 def _limits(p: Path, joint: ET.Element, kind: str, joint_type: str, fallback):
     jname = joint.get("name")
-    el = _child(joint, "limit")
+    el = element(joint, "limit")
     attrs = {} if el is None else el.attrib
     bound = MAX_LENGTH if joint_type == PRISMATIC else MAX_MAGNITUDE
     values = {}
@@ -352,69 +228,3 @@ def _limits(p: Path, joint: ET.Element, kind: str, joint_type: str, fallback):
             f"[rad/s or m/s], got {attrs['velocity']!r}"
         )
     return (lo, hi), speed
-
-
-# ----------------------------------------------------------------------------- export
-def write_urdf(robot: Robot, path) -> Path:
-    """Write `robot` as a URDF file: links base_link, link1…linkN, tool0; joints about z.
-
-    Joint i (named as in the robot) goes from link i-1 to link i with ``<origin>`` F_{i-1}
-    and axis 0 0 1; a fixed joint carries F_n to ``tool0``. Base, tool and joint
-    directions are already inside F, so the file reproduces `robot.fk` exactly.
-    Limits [rad or m] and speeds [rad/s or m/s] are written; effort is unknown and
-    written as 0. Returns the path.
-    """
-    p = Path(path)
-    root = ET.Element("robot", name=robot.name)
-    note = f" written by dharm: {robot!r}; SI units (m, rad, m/s, rad/s) "
-    root.append(ET.Comment(note.replace("--", "- -")))  # "--" is not allowed in a comment
-    links = ["base_link", *(f"link{i + 1}" for i in range(robot.n)), "tool0"]
-    for lname in links:
-        ET.SubElement(root, "link", name=lname)
-    for i, (jname, kind) in enumerate(zip(robot.joint_names, robot.joint_types, strict=True)):
-        joint = _joint_element(root, jname, kind, links[i], links[i + 1], robot.F[i])
-        ET.SubElement(joint, "axis", xyz="0 0 1")
-        lo, hi = robot.qlim[i]
-        speed = _fmt(robot.qd_max[i])
-        ET.SubElement(joint, "limit", lower=_fmt(lo), upper=_fmt(hi), velocity=speed, effort="0")
-    tool_joint = "tool0_joint"
-    while tool_joint in robot.joint_names:
-        tool_joint += "_"
-    _joint_element(root, tool_joint, "fixed", links[-2], links[-1], robot.F[-1])
-    ET.indent(root)
-    from dharm.io.atomic import atomic_path
-
-    with atomic_path(p, error=URDFError) as tmp:
-        ET.ElementTree(root).write(tmp, encoding="utf-8", xml_declaration=True)
-    return p
-
-
-def _joint_element(root, name, kind, parent, child, T) -> ET.Element:
-    joint = ET.SubElement(root, "joint", name=name, type=kind)
-    xyz, rpy = _xyz_rpy(T)
-    ET.SubElement(joint, "origin", xyz=" ".join(map(_fmt, xyz)), rpy=" ".join(map(_fmt, rpy)))
-    ET.SubElement(joint, "parent", link=parent)
-    ET.SubElement(joint, "child", link=child)
-    return joint
-
-
-def _fmt(v) -> str:
-    # repr of a Python float round-trips exactly; "+ 0.0" writes -0.0 as 0.0.
-    return repr(float(v) + 0.0)
-
-
-def _xyz_rpy(T: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Return (xyz [m], rpy [rad]) of T whose pose() reproduces T to rounding."""
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="Gimbal lock detected")
-        xyz, rpy = as_xyz_rpy(T)
-    if np.abs(pose(xyz, rpy=rpy)[:3, :3] - T[:3, :3]).max() <= 1e-15:
-        return xyz, rpy
-    # Within ~1e-7 rad of pitch = ±π/2 scipy treats the rotation as gimbal-locked and
-    # sets yaw to zero, which moves the pose by up to that much. Take pitch and yaw from
-    # the first column, then roll from what they leave: exact to rounding.
-    R = T[:3, :3]
-    pitch = math.atan2(-R[2, 0], math.hypot(R[0, 0], R[1, 0]))
-    yaw = math.atan2(R[1, 0], R[0, 0])
-    M = pose(rpy=(0.0, pitch, yaw))[:3, :3].T @ R
-    return xyz, np.array([math.atan2(M[2, 1], M[2, 2]), pitch, yaw])
