@@ -134,3 +134,61 @@ def test_redundancy_spent_families_on_srs_arms():
         "redundancy spent (shoulder): J2 = 0° (J1 ∥ J3)",
         "redundancy spent (wrist): J6 = 0° (J5 ∥ J7)",
     }
+
+
+# ----------------------------------------------------------------- angles inside the limits
+
+_DEGREES = __import__("re").compile(r"(\w+) = (-?[\d.]+)°")
+
+
+def _shown_outside_limits(robot, text):
+    out = []
+    for name, deg in _DEGREES.findall(text):
+        if name in robot.joint_names:
+            lo, hi = np.degrees(robot.qlim[robot.joint_index(name)])
+            if not lo - 1e-6 <= float(deg) <= hi + 1e-6:
+                out.append(f"{name} = {deg}° outside [{lo:.4g}, {hi:.4g}]°")
+    return out
+
+
+def test_in_limits_picks_the_reachable_full_turn_copy():
+    from dharm.singularity.angles import in_limits
+
+    rng = np.random.default_rng(4)
+    for x, lo, hi in zip(
+        rng.uniform(-20, 20, 500), rng.uniform(-7, 3, 500), rng.uniform(0, 9, 500), strict=True
+    ):
+        lo, hi = min(lo, hi), max(lo, hi)
+        r = in_limits(x, lo, hi)
+        copies = [k for k in range(-6, 7) if lo - 1e-9 <= x + 2 * np.pi * k <= hi + 1e-9]
+        assert (r is None) == (not copies)
+        if r is not None:
+            assert lo - 1e-9 <= r <= hi + 1e-9
+            assert abs(np.remainder(r - x + np.pi, 2 * np.pi) - np.pi) < 1e-9
+            if -np.pi < np.remainder(x + np.pi, 2 * np.pi) - np.pi <= hi and lo <= r <= np.pi:
+                assert -np.pi - 1e-9 <= r <= np.pi + 1e-9  # the wrapped copy when reachable
+
+
+def test_catalogue_shows_values_the_joints_can_reach():
+    # Panda's J6 runs from -1° to 215°: a condition at 188° must not read -171.9°.
+    robot = dharm.load("panda")
+    fams = catalog(robot, seeds=64)
+    assert any("J6 = 18" in f.name for f in fams)  # a J6 condition beyond 180° is shown
+    for f in fams:
+        assert not _shown_outside_limits(robot, f.name), f.name
+
+
+def test_watched_conditions_show_values_the_joints_can_reach():
+    # A UR5 whose J5 runs from -300° to -100°: its wrist lines up at J5 = -180° only.
+    ur5 = dharm.load("ur5")
+    qlim = ur5.qlim.copy()
+    qlim[4] = np.radians([-300, -100])
+    robot = dharm.Robot.from_dh(ur5.dh.rows, qlim=qlim, name="ur5-j5")
+    from dharm.singularity.watched import find_watched
+
+    wrist = [p for p in find_watched(robot) if p.set_by == ("J5",)]
+    assert wrist, find_watched(robot)
+    assert np.allclose(wrist[0].values, [[-np.pi]], atol=1e-8)
+    assert "J5 = -180°" in str(wrist[0])
+    for f in catalog(robot, seeds=32):
+        assert not _shown_outside_limits(robot, f.name), f.name

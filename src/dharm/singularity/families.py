@@ -16,12 +16,12 @@ from __future__ import annotations
 
 import functools
 import itertools
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.singularity.angles import degrees_text
 from dharm.singularity.figures import measures
 from dharm.singularity.kinds import Scene, classify
 from dharm.singularity.kinds.geometry import wrist_centre
@@ -241,8 +241,8 @@ def _spent(robot) -> list[SingularFamily]:
         J = robot.jacobian(p.q)
         gap = min(np.abs(J[:, i] - J[:, j]).max(), np.abs(J[:, i] + J[:, j]).max())
         values = ", ".join(
-            f"{m} = {round(math.degrees(math.remainder(p.q[robot.joint_index(m)], 2 * math.pi)), 4) + 0.0:.4g}°"
-            for m in p.set_by
+            f"{m} = {degrees_text(p.q[k], *robot.qlim[k])}"
+            for m, k in ((m, robot.joint_index(m)) for m in p.set_by)
         )
         out.append(
             SingularFamily(

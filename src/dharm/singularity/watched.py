@@ -34,6 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm.singularity.angles import in_limits
+
 __all__ = ["WatchedAxes", "WatchedPair", "alignment", "find_watched", "watched_axes"]
 
 #: Starts of the alignment descent per pair (each with the other joints at random).
@@ -64,7 +66,8 @@ class WatchedPair:
     or "redundancy" (a redundant arm keeps its rank but its self-motion no longer moves
     the joints that set the alignment). set_by: the joints between the two that line
     them up; values: the distinct values of `set_by` found to line them up [rad]
-    (one tuple per value found, at most four). q: an aligned example (n,) [rad, m].
+    (one tuple per value found, at most four; each the full-turn copy inside the
+    joint's limits, in (-π, π] where the limits allow). q: an aligned example (n,) [rad, m].
     share: the share of aligned samples where the effect held [-]. offset: the
     distance between the two axes when lined up [m] when the effect is only nearly
     there (at most `NEAR` of the reach); 0 when it is exact.
@@ -244,7 +247,7 @@ def _analyse(robot) -> _Finding:
                 joints=(names[i], names[j]),
                 effect=kind,
                 set_by=tuple(names[m] for m in set_by),
-                values=_distinct(Q[sel][:, set_by]),
+                values=_distinct(Q[sel][:, set_by], robot.qlim[set_by]),
                 q=Q[sel[np.argmax(hit)]].copy(),
                 share=float(hit.mean()),
                 offset=_offset(exact[sel[hit]], apart[sel[hit]], robot.reach),
@@ -334,15 +337,25 @@ def _effect(robot, Q, between, near) -> np.ndarray:
     return out, exact
 
 
-def _distinct(V) -> tuple[tuple[float, ...], ...]:
-    # Distinct aligning values (each wrapped to (-π, π]), at most four, smallest first.
+def _distinct(V, qlim) -> tuple[tuple[float, ...], ...]:
+    # Distinct aligning values (each wrapped to (-π, π], or the full-turn copy inside
+    # the joint's limits `qlim` (k, 2) when the wrapped one is not), at most four,
+    # smallest first.
     wrapped = np.round(np.angle(np.exp(1j * V)), 9) + 0.0
     wrapped[wrapped <= -math.pi + 1e-9] = math.pi
     out: list = []
     for row in wrapped[np.lexsort(wrapped.T[::-1])]:
         if not any(np.abs(np.angle(np.exp(1j * (row - o)))).max() < 1e-6 for o in out):
             out.append(row)
-    return tuple(tuple(float(x) for x in row) for row in out[:4])
+    return tuple(
+        tuple(_reachable(float(x), lo, hi) for x, (lo, hi) in zip(row, qlim, strict=True))
+        for row in out[:4]
+    )
+
+
+def _reachable(x, lo, hi) -> float:
+    shown = in_limits(x, lo, hi)
+    return x if shown is None else round(shown, 9) + 0.0
 
 
 def alignment(robot, q, *, p_min: float = 0.95) -> str:

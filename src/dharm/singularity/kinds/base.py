@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Protocol
 
 import numpy as np
+
+from dharm.singularity.angles import degrees_text
 
 
 @dataclass(frozen=True)
@@ -33,8 +34,8 @@ class Scene:
         """Joint i's value at q in words ("J5 = 0°", "J3 = 0.2 m")."""
         r = self.robot
         if r.joint_types[i] == "revolute":
-            deg = round(math.degrees(math.remainder(self.q[i], 2 * math.pi)), 4) + 0.0
-            return f"{r.joint_names[i]} = {deg:.4g}°"
+            lo, hi = r.qlim[i]
+            return f"{r.joint_names[i]} = {degrees_text(self.q[i], lo, hi)}"
         return f"{r.joint_names[i]} = {round(self.q[i], 7) + 0.0:.4g} m"
 
     def pair(self, i: int, j: int) -> str:
