@@ -38,11 +38,11 @@ def test_gradients_match_finite_differences(robots, name, seed, p_on):
     pairs = watched_pairs(robot)
     J = robot.jacobian(q)
     g = np.empty(robot.n)
-    ns.alignment_gradient(J, robot._types, pairs, p_on, g)
-    fd = _fd(robot, q, lambda J: ns.alignment(J, robot._types, pairs, p_on))
+    ns.alignment_gradient(J, robot.joint_codes, pairs, p_on, g)
+    fd = _fd(robot, q, lambda J: ns.alignment(J, robot.joint_codes, pairs, p_on))
     np.testing.assert_allclose(g, fd, atol=1e-6 * max(1.0, np.abs(fd).max()))
     m = np.empty(robot.n)
-    ns.manipulability_gradient(J, robot._types, m, np.empty((6, 6)))
+    ns.manipulability_gradient(J, robot.joint_codes, m, np.empty((6, 6)))
 
     def half_logdet(J):
         G = J @ J.T
@@ -81,15 +81,15 @@ def test_descend_lowers_the_objective_within_its_budget(robots):
     pairs = watched_pairs(robot)
     J = robot.jacobian(q)
     g, dq = np.empty(7), np.empty(7)
-    assert ns.objective_gradient(J, robot._types, pairs, 0.9, 1.0, 0.0, g, np.empty((6, 6)))
+    assert ns.objective_gradient(J, robot.joint_codes, pairs, 0.9, 1.0, 0.0, g, np.empty((6, 6)))
     budget = 0.5 * robot.qd_max * 1e-3
     k = ns.descend(J, np.zeros(7, dtype=np.bool_), g, budget, np.inf, dq, np.empty((6, 6)))
     assert k > 0
     assert np.abs(dq).max() > 0 and (np.abs(dq) <= budget * (1 + 1e-12)).all()
     assert np.isclose(np.abs(dq / budget).max(), 1.0)  # an infinite gain moves at the budget
-    f = ns.alignment(J, robot._types, pairs, 0.9)
-    assert ns.alignment(robot.jacobian(q + dq), robot._types, pairs, 0.9) < f
+    f = ns.alignment(J, robot.joint_codes, pairs, 0.9)
+    assert ns.alignment(robot.jacobian(q + dq), robot.joint_codes, pairs, 0.9) < f
     # Below the activation nothing pulls.
     far = np.array([0.2, 0.6, 0.3, -1.3, 0.2, 1.2, 0.1])
-    ns.alignment_gradient(robot.jacobian(far), robot._types, pairs, 0.9, g)
+    ns.alignment_gradient(robot.jacobian(far), robot.joint_codes, pairs, 0.9, g)
     np.testing.assert_array_equal(g, 0.0)

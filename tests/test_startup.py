@@ -84,6 +84,6 @@ def test_serial_twins_give_the_parallel_kernels_bits_from_their_own_cache_files(
         par, ser = getattr(chain, name), getattr(chain, name + "_serial")
         extra = (False,) if name == "jacobian_batch" else ()
         np.testing.assert_array_equal(
-            par(robot.F, robot._types, Q, *extra), ser(robot.F, robot._types, Q, *extra)
+            par(robot.F, robot.joint_codes, Q, *extra), ser(robot.F, robot.joint_codes, Q, *extra)
         )
         assert par._cache._cache_file._index_path != ser._cache._cache_file._index_path

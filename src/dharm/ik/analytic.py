@@ -330,7 +330,7 @@ def _run(robot, T, family, free_values, q_ref, parameter):
             f"T: expected one pose (4, 4), got shape {T.shape}; use solve_batch for a stack"
         )
     Q, flags, status = _kernels().solve(
-        code, robot.F, robot._types, plan.geo, robot.qlim, T, free,
+        code, robot.F, robot.joint_codes, plan.geo, robot.qlim, T, free,
         _q_ref(robot, plan, q_ref), TOL_POS, TOL_ROT, DEDUP,
     )  # fmt: skip
     if status != 0:
@@ -424,7 +424,7 @@ def solve_batch(robot, T, *, family=None, free_values=None, q_ref=None, paramete
     lead = T.shape[:-2]
     Tf = np.ascontiguousarray(T.reshape(-1, 4, 4))
     Q, offsets, flags, _status = _kernels().solve_batch(
-        code, robot.F, robot._types, plan.geo, robot.qlim, Tf, free,
+        code, robot.F, robot.joint_codes, plan.geo, robot.qlim, Tf, free,
         _q_ref(robot, plan, q_ref), TOL_POS, TOL_ROT, DEDUP, parallel=len(Tf) >= PARALLEL_IK_FROM,
     )  # fmt: skip
     return BatchSolutions(Q, offsets, flags, lead, plan.family)

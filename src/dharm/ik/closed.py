@@ -51,13 +51,13 @@ def nearest_closed_form(robot, T, q0, tol_pos, tol_rot, *, required=False) -> IK
         return None
     k = _kernels()
     shadow = _one_turn(robot)
-    revolute = robot._types == 0
+    revolute = robot.joint_codes == 0
     if T.ndim == 2 and q0.ndim == 1:
         raw = analytic.solve_all(shadow, T, q_ref=q0)
         if raw is None or len(raw) == 0:
             return None
         q, found = nearest.nearest(raw, q0, robot.qlim, revolute)
-        v = k.verify(robot.F, robot._types, T, q, _ALL_AXES)
+        v = k.verify(robot.F, robot.joint_codes, T, q, _ALL_AXES)
         if not found or v[0] > tol_pos or v[1] > tol_rot:
             return None
         return IKResult(
@@ -77,7 +77,7 @@ def nearest_closed_form(robot, T, q0, tol_pos, tol_rot, *, required=False) -> IK
     pick = nearest.nearest_batch if parallel else nearest.nearest_batch_serial
     Q, found = pick(sols.q, sols.offsets, Q0, robot.qlim, revolute)
     V = (k.verify_batch if parallel else k.verify_batch_serial)(
-        robot.F, robot._types, Tf, Q, _ALL_AXES
+        robot.F, robot.joint_codes, Tf, Q, _ALL_AXES
     )
     ok = found & (V[:, 0] <= tol_pos) & (V[:, 1] <= tol_rot)
     iterations = np.zeros(len(Tf), dtype=np.int64)

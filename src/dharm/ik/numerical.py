@@ -210,7 +210,7 @@ def _better(k, new, old) -> bool:
 
 
 def _solve_single(robot, k, T, q0, args, restarts, limits, seed, deadline):
-    F, types = robot.F, robot._types
+    F, types = robot.F, robot.joint_codes
     if deadline is None:
         return k.solve(F, types, T, q0, *args, restarts, limits, np.uint64(seed), robot.reach)
     # With a time budget, restarts run in small rounds and the clock is read between them.
@@ -234,7 +234,7 @@ def _batch_kernel(k, count):
 
 
 def _solve_rounds(robot, k, T, Q0, args, restarts, limits, seed, deadline):
-    F, types = robot.F, robot._types
+    F, types = robot.F, robot.joint_codes
     if deadline is None:
         return _batch_kernel(k, len(T))(
             F, types, T, Q0, *args, restarts, limits, np.uint64(seed), robot.reach
@@ -333,7 +333,7 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
     budget = "time budget spent" if ran_out else f"{int(st[k.S_RESTARTS])} restarts spent"
     free, free_st = k.solve(
         robot.F,
-        robot._types,
+        robot.joint_codes,
         T,
         q,
         robot.qlim,
@@ -348,7 +348,7 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
     )
     if free_st[k.S_STATUS] == k.CONVERGED:
         wrapped = _wrap_into_limits(robot, free)
-        v = k.verify(robot.F, robot._types, T, wrapped, w)
+        v = k.verify(robot.F, robot.joint_codes, T, wrapped, w)
         inside = robot.within_limits(wrapped)
         if v[2] <= tol_pos and v[3] <= tol_rot and (inside or not limits):
             st = st.copy()

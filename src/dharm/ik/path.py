@@ -68,7 +68,7 @@ def ik_path(
     k = _kernels()
     Q, S = k.solve_path(
         robot.F,
-        robot._types,
+        robot.joint_codes,
         np.ascontiguousarray(T),
         q0,
         robot.qlim,

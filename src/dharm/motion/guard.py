@@ -326,7 +326,7 @@ class Guard:
         k = self._k
         status = k.guard_step(
             self.robot.F,
-            self.robot._types,
+            self.robot.joint_codes,
             self._pairs,
             q,
             prev,

@@ -191,7 +191,7 @@ def _nullspace(robot, path, q0, th) -> Candidate:
     step_max = SPEED_SHARE * robot.qd_max * path.dt  # the tracker's self-motion budget
     Q, st = nullspace_path(
         robot.F,
-        robot._types,
+        robot.joint_codes,
         np.ascontiguousarray(path.poses),
         q0,
         robot.qlim,

@@ -123,7 +123,7 @@ def _masked_lm(robot, goal, x, held, weights) -> np.ndarray:
     qlim = robot.qlim.copy()
     qlim[held, 0] = qlim[held, 1] = x[held]
     q, _st = ik.solve(
-        robot.F, robot._types, goal, x, qlim, weights, 1e-12, 1e-12,
+        robot.F, robot.joint_codes, goal, x, qlim, weights, 1e-12, 1e-12,
         _ITERATIONS, 0, True, np.uint64(0), np.inf,
     )  # fmt: skip
     return q if np.isfinite(q).all() else x

@@ -346,7 +346,7 @@ def track(robot, path: Path, q0, controller: str = "guarded", **options) -> Traj
     out = np.empty((N + extra, 2 * n + control.TRACK_FIGURES))
     M, status = control.track(
         robot.F,
-        robot._types,
+        robot.joint_codes,
         watched_pairs(robot, o["joints"]),
         np.ascontiguousarray(path.poses),
         np.ascontiguousarray(path.twists),

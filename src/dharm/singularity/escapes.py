@@ -224,7 +224,7 @@ def nullspace_escape(
     Ts = np.repeat(T[None], steps, axis=0)
     step_max = 0.02 * np.ones(robot.n)  # [rad] per step: a slow, smooth self-motion
     Q, st = nullspace_path(
-        robot.F, robot._types, Ts, q, robot.qlim, step_max, pairs, 0.0, 1.0, float(beta), np.inf,
+        robot.F, robot.joint_codes, Ts, q, robot.qlim, step_max, pairs, 0.0, 1.0, float(beta), np.inf,
         1e-10,
     )  # fmt: skip
     P = np.asarray(measures(robot, Q, joints=joints).parallel_index)

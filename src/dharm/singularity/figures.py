@@ -241,14 +241,14 @@ def measures(robot, q, *, joints=None) -> Measures:
     a = robot.check_q(q)
     k = _k()
     if a.ndim == 1:
-        out, ok = k.measures(robot.F, robot._types, a, pairs)
+        out, ok = k.measures(robot.F, robot.joint_codes, a, pairs)
         if not ok:
             check_finite(a, name="q")
         return Measures(*out.tolist())
     check_finite(a, name="q")
     flat = np.ascontiguousarray(a.reshape(-1, robot.n))
     kernel = k.measures_batch if len(flat) >= PARALLEL_FROM else k.measures_batch_serial
-    out = kernel(robot.F, robot._types, flat, pairs).reshape((5,) + a.shape[:-1])
+    out = kernel(robot.F, robot.joint_codes, flat, pairs).reshape((5,) + a.shape[:-1])
     return Measures(*out)
 
 
@@ -266,14 +266,14 @@ def parallel_index(robot, q, joints=None):
     a = robot.check_q(q)
     k = _k()
     if a.ndim == 1:
-        value, ok = k.parallel_index(robot.F, robot._types, a, pairs)
+        value, ok = k.parallel_index(robot.F, robot.joint_codes, a, pairs)
         if not ok:
             check_finite(a, name="q")
         return float(value)
     check_finite(a, name="q")
     flat = np.ascontiguousarray(a.reshape(-1, robot.n))
     kernel = k.parallel_index_batch if len(flat) >= PARALLEL_FROM else k.parallel_index_batch_serial
-    return kernel(robot.F, robot._types, flat, pairs).reshape(a.shape[:-1])
+    return kernel(robot.F, robot.joint_codes, flat, pairs).reshape(a.shape[:-1])
 
 
 def state(m, thresholds: Thresholds | None = None):

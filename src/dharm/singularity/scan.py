@@ -91,7 +91,7 @@ def scan(
     for a, values in enumerate(axes):
         grid[a, : len(values)] = values
     out = np.empty((5, total))
-    args = (robot.F, robot._types, pairs, q0, idx, grid, sizes)
+    args = (robot.F, robot.joint_codes, pairs, q0, idx, grid, sizes)
     spans = [(s, min(int(chunk), total - s)) for s in range(0, total, int(chunk))]
     if client is not None:
         _scan_on(

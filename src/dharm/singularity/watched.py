@@ -184,7 +184,7 @@ def _find(robot) -> _Finding:
     cached = _by_robot.get(robot)
     if cached is not None:
         return cached
-    key = (robot.F.tobytes(), robot._types.tobytes(), robot.qlim.tobytes(), robot.joint_names)
+    key = (robot.F.tobytes(), robot.joint_codes.tobytes(), robot.qlim.tobytes(), robot.joint_names)
     cached = _by_geometry.get(key)
     if cached is None:
         import numba

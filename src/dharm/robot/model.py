@@ -2,61 +2,18 @@
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
-from types import ModuleType
+from dataclasses import dataclass
 
 import numpy as np
 
-from dharm.dh import Convention, compile_dh, dh_transform
 from dharm.errors import InputError, ModelError, ShapeError
+from dharm.robot import calls
+from dharm.robot.build import DHTable, dh_fields, frozen, parse_watched
+from dharm.robot.joints import PRISMATIC, REVOLUTE, TYPE_CODES
+from dharm.robot.links import link_transforms as _link_transforms
 from dharm.se3 import as_real_array, check_finite, check_pose
 
-REVOLUTE = "revolute"
-PRISMATIC = "prismatic"
-_TYPE_CODES = {REVOLUTE: 0, PRISMATIC: 1}
-_TYPE_ALIASES = {"r": REVOLUTE, "revolute": REVOLUTE, "p": PRISMATIC, "prismatic": PRISMATIC}
-
-#: Default joint speed limits when a model gives none [rad/s, m/s].
-DEFAULT_SPEED = {REVOLUTE: math.pi, PRISMATIC: 0.5}
-
-_kernels: ModuleType | None = None
-
-
-def _k() -> ModuleType:
-    # numba is imported on the first kinematics call, not at ``import dharm``.
-    global _kernels
-    if _kernels is None:
-        from dharm.kernels import chain
-
-        _kernels = chain
-    return _kernels
-
-
-def _pick(batch, count: int):
-    # The multi-threaded batch kernel for large stacks, its serial twin (same bits) below
-    # `dharm.kernels.PARALLEL_FROM`.
-    from dharm.kernels import PARALLEL_FROM
-
-    return batch if count >= PARALLEL_FROM else getattr(_k(), batch.__name__ + "_serial")
-
-
-@dataclass(frozen=True)
-class DHTable:
-    """The DH description a robot was built from, kept for display and saving.
-
-    `rows` (n, 4) holds theta, d, a, alpha [rad, m, m, rad]; theta (revolute) or d
-    (prismatic) is the joint's offset at q = 0.
-    """
-
-    convention: Convention
-    rows: np.ndarray
-
-
-def _frozen(a) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.flags.writeable = False
-    return a
+__all__ = ["Robot"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,6 +23,10 @@ class Robot:
     Build one with `Robot.from_dh`, `Robot.from_urdf` or `dharm.load`. `q` is always the
     user's joint reading [rad for revolute, m for prismatic joints]; offsets and joint
     directions are part of the model.
+
+    Besides its fields, a robot has `joint_codes` (n,) int64, read-only: each joint's kind
+    as the kernels read it (0 revolute, 1 prismatic; `dharm.kernels.REVOLUTE`,
+    `PRISMATIC`). A kernel over the chain takes ``(robot.F, robot.joint_codes, …)``.
     """
 
     name: str
@@ -81,7 +42,6 @@ class Robot:
     watched_declared: tuple[tuple[str, ...], ...] | None = None
     description: str = ""
     source: str = ""
-    _types: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         n = len(self.joint_names)
@@ -92,12 +52,12 @@ class Robot:
             if np.shape(value) != shape:
                 raise ModelError(f"{attr}: expected shape {shape}, got {np.shape(value)}")
         for attr in ("qlim", "qd_max", "F", "base", "tool", "directions"):
-            object.__setattr__(self, attr, _frozen(getattr(self, attr)))
+            object.__setattr__(self, attr, frozen(getattr(self, attr)))
         # -0.0 as a limit makes numpy's uniform() refuse a zero-width range: store +0.0.
-        object.__setattr__(self, "qlim", _frozen(self.qlim + 0.0))
+        object.__setattr__(self, "qlim", frozen(self.qlim + 0.0))
         if len(set(self.joint_names)) != n:
             raise ModelError(f"joint names: expected distinct names, got {list(self.joint_names)}")
-        bad = [t for t in self.joint_types if t not in _TYPE_CODES]
+        bad = [t for t in self.joint_types if t not in TYPE_CODES]
         if bad or len(self.joint_types) != n:
             raise ModelError(
                 f"joint types: expected {n} of 'revolute'/'prismatic', got {list(self.joint_types)}"
@@ -120,9 +80,16 @@ class Robot:
                     f"singularity pairs: expected groups of ≥ 2 joint names from {list(self.joint_names)}, got {list(group)}"
                 )
         check_pose(self.F, name="robot chain transforms")
-        types = np.array([_TYPE_CODES[t] for t in self.joint_types], dtype=np.int64)
-        types.flags.writeable = False
-        object.__setattr__(self, "_types", types)
+        codes = np.array([TYPE_CODES[t] for t in self.joint_types], dtype=np.int64)
+        codes.flags.writeable = False
+        # An attribute, not a field: derived from joint_types, so `replace` and copies
+        # made from the fields rebuild it.
+        object.__setattr__(self, "joint_codes", codes)
+
+    @property
+    def _types(self) -> np.ndarray:
+        # The former private name of `joint_codes`, for code not yet moved to it.
+        return self.joint_codes
 
     @property
     def watched(self) -> tuple[tuple[str, ...], ...]:
@@ -185,45 +152,22 @@ class Robot:
         J1…Jn), `base` and `tool` (4, 4), `watched`: joint-name pairs for the parallel index (default None: found
         from the geometry, see `Robot.watched`; ``()`` watches nothing).
         """
-        conv = Convention.parse(convention)
-        rows = _check_table(table)
-        n = rows.shape[0]
-        types = _parse_types(joint_types, n)
-        if qlim is None:
-            qlim = [[-math.pi, math.pi] if t == REVOLUTE else [0.0, 1.0] for t in types]
-        qlim = _check_model_array(qlim, (n, 2), "qlim")
-        qd_max = (
-            np.array([DEFAULT_SPEED[t] for t in types])
-            if qd_max is None
-            else _check_model_array(qd_max, (n,), "qd_max")
-        )
-        dirs = (
-            np.ones(n) if directions is None else _check_model_array(directions, (n,), "directions")
-        )
-        if not np.isin(dirs, (-1.0, 1.0)).all():
-            raise ModelError(f"directions: expected +1 or -1 per joint, got {dirs.tolist()}")
-        base = _check_model_pose(base, "base")
-        tool = _check_model_pose(tool, "tool")
-        names = _names(names, n)
-        watched = None if watched is None else _groups(watched)
-        if len(names) != n:
-            raise ModelError(f"names: expected {n} joint names, got {len(names)}")
-        _check_sizes(rows, qlim, types, base, tool)
-        F = compile_dh(rows, conv, [_TYPE_CODES[t] for t in types], dirs, base, tool)
         return cls(
-            name=name or f"dh{n}",
-            joint_names=names,
-            joint_types=types,
-            qlim=qlim,
-            qd_max=qd_max,
-            F=F,
-            base=base,
-            tool=tool,
-            directions=dirs,
-            dh=DHTable(conv, _frozen(rows)),
-            watched_declared=watched,
-            description=description,
-            source=source,
+            **dh_fields(
+                table,
+                convention=convention,
+                joint_types=joint_types,
+                qlim=qlim,
+                qd_max=qd_max,
+                directions=directions,
+                names=names,
+                base=base,
+                tool=tool,
+                name=name,
+                watched=watched,
+                description=description,
+                source=source,
+            )
         )
 
     @classmethod
@@ -264,7 +208,7 @@ class Robot:
         fields = {f: getattr(self, f) for f in self.__dataclass_fields__ if not f.startswith("_")}
         if "watched" in changes:
             w = changes.pop("watched")
-            changes["watched_declared"] = None if w is None else _groups(w)
+            changes["watched_declared"] = None if w is None else parse_watched(w)
         fields.update(changes)
         return Robot(**fields)
 
@@ -309,50 +253,6 @@ class Robot:
             )
         return a.copy()
 
-    def _batch(self, q, single, batch, extra=(), out=None, tail=()):
-        # Shared dispatch: one configuration through the single kernel (which also
-        # reports non-finite input), a stack through the parallel block kernel. Without
-        # `out`, `batch` allocates its result; with `out` (to be checked against the
-        # result's shape, q's leading dimensions + `tail`), `batch` is the kernel that
-        # writes into it.
-        a = self.check_q(q)
-        if out is None:
-            if a.ndim == 1:
-                res, ok = single(self.F, self._types, a, *extra)
-                if not ok:
-                    check_finite(a, name="q")
-                return res
-            check_finite(a, name="q")
-            flat = np.ascontiguousarray(a.reshape(-1, self.n))
-            res = _pick(batch, len(flat))(self.F, self._types, flat, *extra)
-            return res.reshape(a.shape[:-1] + res.shape[1:])
-        shape = a.shape[:-1] + tail
-        if not isinstance(out, np.ndarray):
-            raise InputError(
-                f"out: expected a numpy array of shape {shape}, got {type(out).__name__}"
-            )
-        if out.shape != shape:
-            raise ShapeError(
-                f"out: expected shape {shape} for q of shape {a.shape}, got shape {out.shape}"
-            )
-        if out.dtype != np.float64:
-            raise InputError(f"out: expected dtype float64, got {out.dtype}")
-        if not out.flags.c_contiguous:
-            raise InputError(
-                "out: expected a C-contiguous array (e.g. from np.empty), got a strided view"
-            )
-        if not out.flags.writeable:
-            raise InputError("out: expected a writeable array, got a read-only one")
-        if np.may_share_memory(out, a):
-            raise InputError("out: expected an array that does not share memory with q")
-        check_finite(a, name="q")
-        if a.ndim == 1:
-            out[...] = single(self.F, self._types, a, *extra)[0]
-        else:
-            flat = np.ascontiguousarray(a.reshape(-1, self.n))
-            _pick(batch, len(flat))(self.F, self._types, flat, *extra, out.reshape((-1,) + tail))
-        return out
-
     def fk(self, q, out=None) -> np.ndarray:
         """Return T_base_tool for q (n,) or (..., n) [rad, m].
 
@@ -360,10 +260,10 @@ class Robot:
         place and returned; it saves allocating the result of a large batch.
         Returns: (4, 4) or (..., 4, 4).
         """
-        k = _k()
+        k = calls.kernels()
         if out is None:
-            return self._batch(q, k.fk, k.fk_batch)
-        return self._batch(q, k.fk, k.fk_batch_into, (), out, (4, 4))
+            return calls.run(self, q, k.fk, k.fk_batch)
+        return calls.run(self, q, k.fk, k.fk_batch_into, (), out, (4, 4))
 
     def joint_frames(self, q, out=None) -> np.ndarray:
         """Return each joint's frame in the base frame, z along its axis, after its motion.
@@ -371,10 +271,12 @@ class Robot:
         `out`, optional: a float64 C-contiguous array of the result's shape, written in
         place and returned. Returns: (n, 4, 4) or (..., n, 4, 4).
         """
-        k = _k()
+        k = calls.kernels()
         if out is None:
-            return self._batch(q, k.joint_frames, k.joint_frames_batch)
-        return self._batch(q, k.joint_frames, k.joint_frames_batch_into, (), out, (self.n, 4, 4))
+            return calls.run(self, q, k.joint_frames, k.joint_frames_batch)
+        return calls.run(
+            self, q, k.joint_frames, k.joint_frames_batch_into, (), out, (self.n, 4, 4)
+        )
 
     def jacobian(self, q, frame: str = "world", out=None) -> np.ndarray:
         """Return the geometric Jacobian, rows [vx, vy, vz, wx, wy, wz], columns joints.
@@ -386,11 +288,11 @@ class Robot:
         """
         if not isinstance(frame, str) or frame not in ("world", "tool"):
             raise InputError(f"frame: expected 'world' or 'tool', got {frame!r}")
-        k = _k()
+        k = calls.kernels()
         if out is None:
-            return self._batch(q, k.jacobian, k.jacobian_batch, (frame == "tool",))
-        return self._batch(
-            q, k.jacobian, k.jacobian_batch_into, (frame == "tool",), out, (6, self.n)
+            return calls.run(self, q, k.jacobian, k.jacobian_batch, (frame == "tool",))
+        return calls.run(
+            self, q, k.jacobian, k.jacobian_batch_into, (frame == "tool",), out, (6, self.n)
         )
 
     def link_transforms(self, q) -> np.ndarray:
@@ -400,24 +302,7 @@ class Robot:
         `dh_transform` of row i with the joint value added; for a URDF chain it is the
         joint's motion followed by the fixed transform to the next joint.
         """
-        a = self.check_q(q)
-        check_finite(a, name="q")
-        if self.dh is not None:
-            rows = self.dh.rows
-            value = a * self.directions
-            theta = rows[:, 0] + np.where(self._types == 0, value, 0.0)
-            d = rows[:, 1] + np.where(self._types == 1, value, 0.0)
-            return dh_transform(theta, d, rows[:, 2], rows[:, 3], convention=self.dh.convention)
-        from dharm.dh import _rz, _translation
-        from dharm.se3 import inverse
-
-        zero = np.zeros_like(a)
-        motion = np.where((self._types == 0)[:, None, None], _rz(a), _translation(zero, zero, a))
-        links = motion @ self.F[1:]
-        # Fold the chain's ends so that base · ∏A · tool is fk exactly.
-        links[..., 0, :, :] = inverse(self.base) @ self.F[0] @ links[..., 0, :, :]
-        links[..., -1, :, :] = links[..., -1, :, :] @ inverse(self.tool)
-        return links
+        return _link_transforms(self, q)
 
     def ik(self, T, q0=None, *, warm_start=None, **options):
         """Solve inverse kinematics for T_base_tool (4, 4) or a stack (..., 4, 4).
@@ -502,103 +387,3 @@ class Robot:
         from dharm.diagnostics import check_robot
 
         return check_robot(self)
-
-
-def _check_table(table) -> np.ndarray:
-    try:
-        rows = np.array(table, dtype=np.float64)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise ModelError(
-            f"DH table: expected rows of 4 numbers (theta, d, a, alpha), got {exc}"
-        ) from None
-    if rows.ndim != 2 or rows.shape[1] != 4 or rows.shape[0] == 0:
-        raise ModelError(
-            f"DH table: expected shape (n, 4) rows of theta, d, a, alpha, got shape {rows.shape}"
-        )
-    if not np.isfinite(rows).all():
-        r, c = np.argwhere(~np.isfinite(rows))[0]
-        raise ModelError(
-            f"DH table row {r + 1}, {('theta', 'd', 'a', 'alpha')[c]}: expected a finite number, got {rows[r, c]}"
-        )
-    return rows
-
-
-def _check_sizes(rows, qlim, types, base, tool) -> None:
-    # Lengths no arm has (a 1e308 m link) overflow every figure to inf or NaN.
-    from dharm.checks import MAX_LENGTH
-
-    def refuse(where, value):
-        raise ModelError(
-            f"{where}: {value:g} m is no robot's size: expected at most {MAX_LENGTH:g} m in magnitude"
-        )
-
-    for r, c in np.argwhere(np.abs(rows[:, 1:3]) > MAX_LENGTH):
-        refuse(f"DH table row {r + 1}, {('d', 'a')[c]}", rows[r, c + 1])
-    for name, T in (("base", base), ("tool", tool)):
-        if np.abs(T[:3, 3]).max() > MAX_LENGTH:
-            refuse(f"{name} translation", float(np.abs(T[:3, 3]).max()))
-    for i, t in enumerate(types):
-        if t == PRISMATIC and np.abs(qlim[i]).max() > MAX_LENGTH:
-            refuse(f"qlim row {i + 1} (prismatic)", float(np.abs(qlim[i]).max()))
-
-
-def _check_model_array(value, shape, name) -> np.ndarray:
-    try:
-        a = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise ModelError(f"{name}: expected numbers of shape {shape}, got {exc}") from None
-    if a.shape != shape:
-        raise ModelError(f"{name}: expected shape {shape}, got shape {a.shape}")
-    return a
-
-
-def _check_model_pose(T, name) -> np.ndarray:
-    if T is None:
-        return np.eye(4)
-    try:
-        return check_pose(T, name=name)
-    except InputError as exc:
-        raise ModelError(str(exc)) from None
-
-
-def _names(names, n) -> tuple[str, ...]:
-    if names is None:
-        return tuple(f"J{i + 1}" for i in range(n))
-    if isinstance(names, str) or not hasattr(names, "__iter__"):
-        raise ModelError(f"names: expected a list of {n} joint names, got {names!r}")
-    return tuple(str(s) for s in names)
-
-
-def _groups(watched) -> tuple[tuple[str, ...], ...]:
-    try:
-        groups = tuple(tuple(str(j) for j in g) for g in watched if not isinstance(g, str))
-        if len(groups) != len(tuple(watched)):
-            raise TypeError
-    except TypeError:
-        raise ModelError(
-            f"watched: expected joint-name groups such as [['J4', 'J6']], got {watched!r}"
-        ) from None
-    return groups
-
-
-def _parse_types(joint_types, n) -> tuple[str, ...]:
-    if joint_types is None:
-        return (REVOLUTE,) * n
-    if not isinstance(joint_types, str) and not hasattr(joint_types, "__iter__"):
-        raise ModelError(
-            f"joint types: expected a string such as 'RRPRRR' or a list, got {joint_types!r}"
-        )
-    items = (
-        list(joint_types)
-        if not isinstance(joint_types, str) or len(joint_types) == n
-        else [joint_types]
-    )
-    out = []
-    for i, t in enumerate(items):
-        kind = _TYPE_ALIASES.get(str(t).lower())
-        if kind is None:
-            raise ModelError(f"joint {i + 1} type: expected 'revolute' or 'prismatic', got {t!r}")
-        out.append(kind)
-    if len(out) != n:
-        raise ModelError(f"joint types: expected {n} entries, got {len(out)}")
-    return tuple(out)

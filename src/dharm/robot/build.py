@@ -1,0 +1,172 @@
+"""The numbers a model is built from, checked: DH table, limits, speeds, poses, names.
+
+`dh_fields` turns `Robot.from_dh`'s arguments into the `Robot`'s fields; every problem
+is a `ModelError` naming the argument (and the row) and saying what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from dharm.checks import MAX_LENGTH
+from dharm.dh import Convention, compile_dh
+from dharm.errors import InputError, ModelError
+from dharm.robot.joints import DEFAULT_SPEED, PRISMATIC, REVOLUTE, TYPE_CODES, parse_types
+from dharm.se3 import check_pose
+
+__all__ = ["DHTable", "dh_fields", "frozen", "parse_watched"]
+
+
+@dataclass(frozen=True)
+class DHTable:
+    """The DH description a robot was built from, kept for display and saving.
+
+    `rows` (n, 4) holds theta, d, a, alpha [rad, m, m, rad]; theta (revolute) or d
+    (prismatic) is the joint's offset at q = 0.
+    """
+
+    convention: Convention
+    rows: np.ndarray
+
+
+def frozen(a) -> np.ndarray:
+    """Return a read-only float64 copy of `a`."""
+    a = np.array(a, dtype=np.float64)
+    a.flags.writeable = False
+    return a
+
+
+def dh_fields(
+    table,
+    *,
+    convention,
+    joint_types,
+    qlim,
+    qd_max,
+    directions,
+    names,
+    base,
+    tool,
+    name,
+    watched,
+    description: str,
+    source: str,
+) -> dict:
+    """Return the `Robot` fields of a DH table and its metadata (see `Robot.from_dh`)."""
+    conv = Convention.parse(convention)
+    rows = _check_table(table)
+    n = rows.shape[0]
+    types = parse_types(joint_types, n)
+    if qlim is None:
+        qlim = [[-math.pi, math.pi] if t == REVOLUTE else [0.0, 1.0] for t in types]
+    qlim = _check_model_array(qlim, (n, 2), "qlim")
+    qd_max = (
+        np.array([DEFAULT_SPEED[t] for t in types])
+        if qd_max is None
+        else _check_model_array(qd_max, (n,), "qd_max")
+    )
+    dirs = np.ones(n) if directions is None else _check_model_array(directions, (n,), "directions")
+    if not np.isin(dirs, (-1.0, 1.0)).all():
+        raise ModelError(f"directions: expected +1 or -1 per joint, got {dirs.tolist()}")
+    base = _check_model_pose(base, "base")
+    tool = _check_model_pose(tool, "tool")
+    names = _names(names, n)
+    watched = None if watched is None else parse_watched(watched)
+    if len(names) != n:
+        raise ModelError(f"names: expected {n} joint names, got {len(names)}")
+    _check_sizes(rows, qlim, types, base, tool)
+    F = compile_dh(rows, conv, [TYPE_CODES[t] for t in types], dirs, base, tool)
+    return dict(
+        name=name or f"dh{n}",
+        joint_names=names,
+        joint_types=types,
+        qlim=qlim,
+        qd_max=qd_max,
+        F=F,
+        base=base,
+        tool=tool,
+        directions=dirs,
+        dh=DHTable(conv, frozen(rows)),
+        watched_declared=watched,
+        description=description,
+        source=source,
+    )
+
+
+def parse_watched(watched) -> tuple[tuple[str, ...], ...]:
+    """Return joint-name groups such as (("J4", "J6"),) from a list of lists of names."""
+    try:
+        groups = tuple(tuple(str(j) for j in g) for g in watched if not isinstance(g, str))
+        if len(groups) != len(tuple(watched)):
+            raise TypeError
+    except TypeError:
+        raise ModelError(
+            f"watched: expected joint-name groups such as [['J4', 'J6']], got {watched!r}"
+        ) from None
+    return groups
+
+
+def _check_table(table) -> np.ndarray:
+    try:
+        rows = np.array(table, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ModelError(
+            f"DH table: expected rows of 4 numbers (theta, d, a, alpha), got {exc}"
+        ) from None
+    if rows.ndim != 2 or rows.shape[1] != 4 or rows.shape[0] == 0:
+        raise ModelError(
+            f"DH table: expected shape (n, 4) rows of theta, d, a, alpha, got shape {rows.shape}"
+        )
+    if not np.isfinite(rows).all():
+        r, c = np.argwhere(~np.isfinite(rows))[0]
+        raise ModelError(
+            f"DH table row {r + 1}, {('theta', 'd', 'a', 'alpha')[c]}: expected a finite number, got {rows[r, c]}"
+        )
+    return rows
+
+
+def _check_sizes(rows, qlim, types, base, tool) -> None:
+    # Lengths no arm has (a 1e308 m link) overflow every figure to inf or NaN.
+    def refuse(where, value):
+        raise ModelError(
+            f"{where}: {value:g} m is no robot's size: expected at most {MAX_LENGTH:g} m in magnitude"
+        )
+
+    for r, c in np.argwhere(np.abs(rows[:, 1:3]) > MAX_LENGTH):
+        refuse(f"DH table row {r + 1}, {('d', 'a')[c]}", rows[r, c + 1])
+    for name, T in (("base", base), ("tool", tool)):
+        if np.abs(T[:3, 3]).max() > MAX_LENGTH:
+            refuse(f"{name} translation", float(np.abs(T[:3, 3]).max()))
+    for i, t in enumerate(types):
+        if t == PRISMATIC and np.abs(qlim[i]).max() > MAX_LENGTH:
+            refuse(f"qlim row {i + 1} (prismatic)", float(np.abs(qlim[i]).max()))
+
+
+def _check_model_array(value, shape, name) -> np.ndarray:
+    try:
+        a = np.array(value, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ModelError(f"{name}: expected numbers of shape {shape}, got {exc}") from None
+    if a.shape != shape:
+        raise ModelError(f"{name}: expected shape {shape}, got shape {a.shape}")
+    return a
+
+
+def _check_model_pose(T, name) -> np.ndarray:
+    if T is None:
+        return np.eye(4)
+    try:
+        return check_pose(T, name=name)
+    except InputError as exc:
+        raise ModelError(str(exc)) from None
+
+
+def _names(names, n) -> tuple[str, ...]:
+    if names is None:
+        return tuple(f"J{i + 1}" for i in range(n))
+    if isinstance(names, str) or not hasattr(names, "__iter__"):
+        raise ModelError(f"names: expected a list of {n} joint names, got {names!r}")
+    return tuple(str(s) for s in names)
