@@ -61,9 +61,9 @@ def _kernels_stamp() -> tuple:
     if not _STAMP:
         here = os.path.dirname(os.path.abspath(__file__))
         stamp = []
-        for path in sorted(glob.glob(os.path.join(here, "*.py"))):
+        for path in sorted(glob.glob(os.path.join(here, "**", "*.py"), recursive=True)):
             st = os.stat(path)
-            stamp.append((os.path.basename(path), st.st_mtime_ns, st.st_size))
+            stamp.append((os.path.relpath(path, here), st.st_mtime_ns, st.st_size))
         _STAMP.append(tuple(stamp))
     return _STAMP[0]
 

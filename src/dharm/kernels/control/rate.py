@@ -1,4 +1,4 @@
-"""Resolved-rate control kernels: the whole tracking loop and one guard cycle (numba).
+"""The rate solver with limits: one weighted (damped) solve of J q̇ ≈ v per cycle (numba).
 
 Every cycle solves ``J q̇ ≈ v`` (v a tool twist [vx vy vz wx wy wz] in base axes) in
 the task-weighted sense
@@ -14,15 +14,10 @@ exactly zero is skipped, so the result is finite at an exact singularity whateve
 Joints are "blocked" by zeroing their columns before the SVD: a joint stopped at a
 position limit (tracking) or frozen by the guard gets q̇ = 0 and the others solve the
 task alone. On a redundant arm (n > 6) the self-motion of `dharm.kernels.nullspace`
-(the one projector, objective and gradient replanning uses too) is added: its gradient
-once per cycle from the cycle's Jacobian, projected onto the null space of the joints
-left free. The P-penalty (seed 000 §3.2) adds λ_P·(P(q + τ q̇) − p_on)₊² to the damped
-least-squares cost (P of the worst watched pair, linearised: P + τ ∇P·q̇), solved by
-the normal equations (`_penalised_solve`): it holds the arm back from the alignment at
-the cost of task accuracy, and costs nothing while P < p_on.
-
-The Jacobian is computed once per cycle; σ_min, condition, manipulability and P come
-from it (`_figures`).
+is added, projected onto the null space of the joints left free. The P-penalty is
+solved by the normal equations (`_penalised_solve`). `_limited_solve` enforces the
+joint speed and position limits; `_figures` gives σ_min, condition, manipulability
+and P from the cycle's one Jacobian.
 
 Units: Jacobian linear rows [m/rad], angular rows [rad/rad]; λ and σ in the same mixed
 units; q̇ [rad/s, m/s]; dt [s].
@@ -34,42 +29,8 @@ import numpy as np
 
 from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
-from dharm.kernels.chain import _jacobian_into, finite
 from dharm.kernels.ik import _cholesky_solve as _cholesky_n
-from dharm.kernels.ik import _pose_jacobian, pose_residual
 from dharm.kernels.measures import _jacobi_one, _pair_index
-
-#: Controllers of `track`.
-PINV, DLS, GUARDED = 0, 1, 2
-#: Status codes returned by `track`.
-COMPLETED, OVERRUN, NON_FINITE = 0, 1, 2
-#: Status codes returned by `guard_step` (nothing is written unless OK).
-OK, BAD_INPUT, OVERFLOW = 0, 1, 2
-#: Inputs larger than this [rad, m, m/s, rad/s] are refused by the guard: their
-#: products would overflow (the square of 1e154 is past the largest double).
-HUGE = 1e150
-#: Guard states (the same codes as `dharm.singularity.state`).
-NORMAL, WARNING, CRITICAL = 0, 1, 2
-
-# Slots of `track`'s params array: feedback gain [1/s], damping [m], σ where damping
-# starts, self-motion gain [rad²/s], tolerances [m], [rad], SVD cut-off, the self-motion
-# objective's weights α (alignment) and β (manipulability), its activation p_on, its
-# share of the speed limits, the P-penalty λ_P [m²/s²].
-T_GAIN, T_DAMPING, T_SIGMA_DAMPING, T_NULL_GAIN, T_TOL_POS, T_TOL_ROT, T_RCOND = range(7)
-T_NULL_ALPHA, T_NULL_BETA, T_P_ON, T_NULL_SHARE, T_P_PENALTY, T_P_HORIZON = range(7, 13)
-TRACK_PARAMS = 13
-# Columns of `track`'s figures array.
-F_POS, F_ROT, F_SIGMA, F_COND, F_P, F_DAMPING, F_SCALE = range(7)
-TRACK_FIGURES = 7
-
-# Slots of `guard_step`'s params array.
-G_LATENCY, G_LAMBDA_MIN, G_LAMBDA_MAX, G_SIGMA_DAMPING, G_RCOND, G_DEFAULT_FREEZE = range(6)
-G_P_WARNING, G_P_CRITICAL, G_S_WARNING, G_S_CRITICAL, G_C_WARNING, G_C_CRITICAL = range(6, 12)
-G_P_BAND, G_S_FACTOR = range(12, 14)
-GUARD_PARAMS = 14
-# Slots of `guard_step`'s figures output.
-O_SIGMA, O_COND, O_MANIP, O_P, O_DAMPING, O_SCALE, O_PAIR = range(7)
-GUARD_FIGURES = 7
 
 _SWEEPS = 30
 # Rows whose cosine is below this are orthogonal to rounding: not rotated.
@@ -394,209 +355,3 @@ def _figures(J, types, pairs, out):
     _jacobi_one(W, p, L, res)
     for r in range(5):
         out[r] = res[r, 0]
-
-
-@njit(cache=True)
-def _penalty(J, types, pairs, weight, horizon, p_on, g, coef):
-    # g = ∇P of the worst watched pair (P = |c|, ∇P = sign(c) ∇c); coef = [λ_P τ², λ_P τ P̃]
-    # with P̃ = P − p_on past the activation, zero (and no penalty) below it.
-    g[:] = 0.0
-    c, m = ns.worst_pair(J, types, pairs)
-    over = abs(c) - p_on
-    coef[0] = weight * horizon * horizon if over > 0.0 else 0.0
-    coef[1] = weight * horizon * max(over, 0.0)
-    if m >= 0:
-        ns.cos_gradient(J, types, pairs[m, 0], pairs[m, 1], 1.0 if c >= 0.0 else -1.0, g)
-
-
-@njit(cache=True)
-def track(F, types, pairs, poses, twists, dt, q0, mode, params, sw, qd_max, qlim, out):
-    """Track poses (N, 4, 4) with feed-forward twists (N, 6) from q0; return (M, status).
-
-    Each cycle k: e = [p* − p; log(R* Rᵀ)] against pose min(k, N − 1), v = twist + gain·e
-    (no feed-forward after the path's end), q̇ from the `mode` controller, q ← q + q̇ dt.
-    After the path the loop holds its last pose until the errors are within tol_pos [m]
-    and tol_rot [rad] (COMPLETED) or out's rows run out (OVERRUN); NON_FINITE if q stops
-    being finite. Row k of out (N + overrun cycles, 2n + TRACK_FIGURES) receives
-    [q | q̇ | figures (F_* columns)], the last written row commanding q̇ = 0. params holds
-    the T_* slots. Only GUARDED enforces the speed and position limits and adds the
-    self-motion (n > 6, α or β > 0, gain > 0) and the P-penalty (λ_P > 0).
-    """
-    N = poses.shape[0]
-    n = types.shape[0]
-    gain, lam, rcond = params[T_GAIN], params[T_DAMPING], params[T_RCOND]
-    alpha, beta, p_on = params[T_NULL_ALPHA], params[T_NULL_BETA], params[T_P_ON]
-    guarded = mode == GUARDED
-    use_null = guarded and n > 6 and params[T_NULL_GAIN] > 0.0 and (alpha > 0.0 or beta > 0.0)
-    use_push = guarded and params[T_P_PENALTY] > 0.0 and pairs.shape[0] > 0
-    p = min(6, n)
-    q = q0.copy()
-    A = np.empty((3, 4))
-    J = np.empty((6, n))
-    G = np.empty((p, max(6, n)))
-    Qm = np.empty((p, p))
-    sig2 = np.empty(p)
-    e = np.empty(6)
-    b = np.empty(6)
-    figs = np.empty(5)
-    qd = np.zeros(n)
-    blocked = np.zeros(n, dtype=np.bool_)
-    pen = (np.zeros(n if use_push else 0), np.zeros(2))
-    grad = np.zeros(n if use_null else 0)
-    null = (grad, params[T_NULL_SHARE] * qd_max, params[T_NULL_GAIN : T_NULL_GAIN + 1],
-            np.empty(n), np.empty((6, 6)), qd_max)  # fmt: skip
-    M6 = null[4]
-    for k in range(out.shape[0]):
-        kk = min(k, N - 1)
-        row = out[k]
-        row[:n] = q
-        row[n : 2 * n] = 0.0
-        f = row[2 * n :]
-        if not finite(q):
-            f[:] = np.nan
-            return k + 1, NON_FINITE
-        _pose_jacobian(F, types, q, A, J)
-        pe, re = pose_residual(poses[kk], A, e)
-        _figures(J, types, pairs, figs)
-        f[F_POS], f[F_ROT], f[F_SIGMA], f[F_COND], f[F_P] = pe, re, figs[0], figs[2], figs[4]
-        f[F_DAMPING], f[F_SCALE] = 0.0, 1.0
-        if not (np.isfinite(pe) and np.isfinite(re)):
-            return k + 1, NON_FINITE
-        if k >= N - 1 and pe <= params[T_TOL_POS] and re <= params[T_TOL_ROT]:
-            return k + 1, COMPLETED
-        if k == out.shape[0] - 1:
-            break
-        for r in range(6):
-            b[r] = sw[r] * ((twists[kk, r] if k < N else 0.0) + gain * e[r])
-        if mode == PINV:
-            lam2 = 0.0
-        elif mode == DLS:
-            lam2 = lam * lam
-        else:
-            lam2 = damping2(figs[0], params[T_SIGMA_DAMPING], lam)
-        f[F_DAMPING] = np.sqrt(lam2)
-        blocked[:] = False
-        if guarded:
-            if use_null:
-                if figs[0] < params[T_SIGMA_DAMPING]:
-                    # Near a rank loss the arm's own σ_min matters more than a spent
-                    # redundancy: the self-motion climbs the manipulability instead.
-                    ns.objective_gradient(J, types, pairs, p_on, 0.0, 1.0, grad, M6)
-                else:
-                    ns.objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M6)
-            if use_push:
-                _penalty(J, types, pairs, params[T_P_PENALTY], params[T_P_HORIZON], p_on, *pen)
-            f[F_SCALE] = _limited_solve(
-                J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, pen, null, q, qd_max, qlim, dt
-            )
-        else:
-            none = (grad[:0], qd_max, params[:1], qd, M6, qd_max)
-            _solve(J, sw, b, lam2, rcond, blocked, G, Qm, sig2, qd, (pen[0][:0], pen[1]), none)
-        if not finite(qd):
-            return k + 1, NON_FINITE
-        row[n : 2 * n] = qd
-        q += qd * dt
-    return out.shape[0], OVERRUN
-
-
-@njit(cache=True, inline="always")
-def _past(P, sigma, cond, p_th, s_th, c_th, p_band, s_factor):
-    # Past a threshold, with its band: p_band lowers the P threshold, s_factor raises
-    # the σ threshold and lowers the condition one (c_th ≤ 0: condition not used).
-    if P >= p_th - p_band or sigma <= s_th * s_factor:
-        return True
-    return c_th > 0.0 and cond >= c_th / s_factor
-
-
-@njit(cache=True)
-def classify(state, P, sigma, cond, params):
-    """Return the next state (NORMAL/WARNING/CRITICAL) from the previous one, with hysteresis.
-
-    A state is entered when a figure passes its threshold (P ≥ p, σ ≤ s, condition ≥ c)
-    and left only once every figure is back beyond the band (P < p − p_band, σ > s·s_factor,
-    condition < c / s_factor).
-    """
-    pb, sf = params[G_P_BAND], params[G_S_FACTOR]
-    pw, sw, cw = params[G_P_WARNING], params[G_S_WARNING], params[G_C_WARNING]
-    pc, sc, cc = params[G_P_CRITICAL], params[G_S_CRITICAL], params[G_C_CRITICAL]
-    crit_enter = _past(P, sigma, cond, pc, sc, cc, 0.0, 1.0)
-    warn_enter = _past(P, sigma, cond, pw, sw, cw, 0.0, 1.0)
-    if state == CRITICAL:
-        if crit_enter or _past(P, sigma, cond, pc, sc, cc, pb, sf):
-            return CRITICAL
-        if warn_enter or _past(P, sigma, cond, pw, sw, cw, pb, sf):
-            return WARNING
-        return NORMAL
-    if crit_enter:
-        return CRITICAL
-    if warn_enter:
-        return WARNING
-    if state == WARNING and _past(P, sigma, cond, pw, sw, cw, pb, sf):
-        return WARNING
-    return NORMAL
-
-
-@njit(cache=True, inline="always")
-def _sane(x):
-    # Finite and small enough that products of it cannot overflow.
-    for i in range(x.shape[0]):
-        if not (abs(x[i]) <= HUGE):
-            return False
-    return True
-
-
-@njit(cache=True)
-def guard_step(
-    F, types, pairs, q, qd_prev, v, dt, params, sw, qd_max, qlim, freeze, io, qd, frozen, out
-):
-    """One guard cycle; return OK, or BAD_INPUT / OVERFLOW with nothing written.
-
-    BAD_INPUT: q, qd_prev or v not finite or beyond ±HUGE; OVERFLOW: the figures or the
-    joint velocities did not come out finite. The measures and the solve use the
-    predicted configuration q + qd_prev·latency, from one Jacobian. io (int64): [state,
-    cycles spent critical], updated in place. In critical the joints of freeze (n,) bool
-    are frozen or, with params[G_DEFAULT_FREEZE] > 0, the later joint of the aligned
-    watched pair (if P ≥ p_warning; none when σ_min alone made it critical): its column
-    duplicates the other's, so holding it removes the ill-conditioned direction while the
-    joints between (the elbow, the wrist's middle joint) keep the position. Writes q̇ into
-    qd, the frozen mask into frozen, O_* into out.
-    """
-    n = types.shape[0]
-    if not (_sane(q) and _sane(qd_prev) and _sane(v)):
-        return BAD_INPUT
-    x = q + qd_prev * params[G_LATENCY]
-    J = np.empty((6, n))
-    _jacobian_into(F, types, x, J, False)
-    figs = np.empty(5)
-    _figures(J, types, pairs, figs)
-    sigma, cond, P = figs[0], figs[2], figs[4]
-    _c, pair = ns.worst_pair(J, types, pairs)
-    if not (np.isfinite(sigma) and np.isfinite(figs[3]) and np.isfinite(P)):
-        return OVERFLOW
-    state = classify(io[0], P, sigma, cond, params)
-    mask = np.zeros(n, dtype=np.bool_)
-    if state == CRITICAL:
-        if params[G_DEFAULT_FREEZE] <= 0.0:
-            mask[:] = freeze
-        elif pair >= 0 and P >= params[G_P_WARNING]:
-            mask[max(pairs[pair, 0], pairs[pair, 1])] = True
-    lam2 = params[G_LAMBDA_MIN] ** 2
-    if state != NORMAL:
-        lam2 += damping2(sigma, params[G_SIGMA_DAMPING], params[G_LAMBDA_MAX])
-    # An empty G selects the Cholesky route: λ² ≥ damping_min² > 0 keeps it SPD.
-    G, M, none = np.empty((0, 0)), np.empty((6, 6)), np.empty(0)
-    res = np.empty(n)
-    null = (none, qd_max, params[:1], res, M, qd_max)
-    scale = _limited_solve(
-        J, sw, sw * v, lam2, params[G_RCOND], mask.copy(), G, M, none, res, (none, none), null,
-        x, qd_max, qlim, dt,
-    )  # fmt: skip
-    if not (finite(res) and np.isfinite(scale)):
-        return OVERFLOW
-    qd[:] = res
-    frozen[:] = mask
-    io[1] = io[1] + 1 if state == CRITICAL else 0
-    io[0] = state
-    out[O_SIGMA], out[O_COND], out[O_MANIP], out[O_P] = sigma, cond, figs[3], P
-    out[O_DAMPING], out[O_SCALE], out[O_PAIR] = np.sqrt(lam2), scale, pair
-    return OK
