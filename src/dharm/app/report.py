@@ -33,12 +33,10 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     )
     files.append(write_mat(out / "trajectory.mat", traj.t, traj.q, traj.qd, robot.joint_names))
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from dharm.singularity.figures import measures
+    from dharm.viz.output import pyplot, write_png
+
+    plt = pyplot()
 
     th = Thresholds(**result.task.thresholds)
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
@@ -58,7 +56,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     axes[0].legend(loc="lower right", fontsize=8)
     fig.tight_layout()
     files.append(out / "measures.png")
-    _save_figure(plt, fig, files[-1])
+    write_png(fig, files[-1])
     fig, ax = plt.subplots(figsize=(9, 3.5))
     plot_joint_speeds(
         traj.t,
@@ -70,19 +68,8 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     )
     fig.tight_layout()
     files.append(out / "joint_speeds.png")
-    _save_figure(plt, fig, files[-1])
+    write_png(fig, files[-1])
     files.append(write_report_html(result, out / "report.html"))
     report = dumps(result.summary(), indent=2)
     files.insert(0, write_text(out / "report.json", report))
     return files
-
-
-def _save_figure(plt, fig, path) -> None:
-    # Whole or absent: through a temporary name; the figure is closed either way.
-    from dharm.io.atomic import atomic_path
-
-    try:
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)

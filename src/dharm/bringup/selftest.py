@@ -3,7 +3,7 @@
 The zero pose (each joint frame and the tool), per joint a unit-circle test and a
 single-joint sweep whose tool path is fitted with a circle (revolute) or a line
 (prismatic), FK → IK → FK round trips, the model's findings (`robot.check()`, incl. unit
-slips and link-scale jumps) and the kinematic self-checks (`dharm.diagnostics.verify`).
+slips and link-scale jumps) and the kinematic self-checks (`dharm.diagnostics.self_checks`).
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ class SelftestReport:
 
     `zero_frames` (n, 4, 4): each joint's frame at q = 0 (z = its axis); `zero_tool` (4, 4);
     `joints`: one JointTest per joint; `round_trip`; `findings`: `robot.check()`;
-    `checks`: `dharm.diagnostics.verify(robot)`.
+    `checks`: `dharm.diagnostics.self_checks(robot)`.
     """
 
     robot: object
@@ -105,24 +105,18 @@ class SelftestReport:
 
         Each file is written atomically. Raises OutputError when the folder cannot be written.
         """
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        from dharm.io.atomic import atomic_path, ensure_folder
+        from dharm.io.atomic import ensure_folder
         from dharm.viz import plot_sweep
+        from dharm.viz.output import pyplot, write_png
+
+        pyplot()
 
         out = ensure_folder(folder)
         paths = []
         for jt in self.joints:
             ax = plot_sweep(self.robot, jt.joint)
             ax.set_title(f"{self.robot.name} {jt.joint}: {_fit_text(jt)}", fontsize=9)
-            p = out / f"sweep_{jt.joint}.png"
-            with atomic_path(p) as tmp:
-                ax.figure.savefig(tmp, format="png", dpi=100)
-            plt.close(ax.figure)
-            paths.append(p)
+            paths.append(write_png(ax.figure, out / f"sweep_{jt.joint}.png", dpi=100))
         return paths
 
     def __str__(self) -> str:
@@ -247,7 +241,7 @@ def selftest(robot, *, samples: int = 20, points: int = 64, seed: int = 0) -> Se
 
     Raises InputError for a non-integer or too small `samples` / `points`.
     """
-    from dharm.diagnostics import verify
+    from dharm.diagnostics import self_checks
 
     for name, value, least in (("samples", samples, 1), ("points", points, 8)):
         if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < least:
@@ -270,5 +264,5 @@ def selftest(robot, *, samples: int = 20, points: int = 64, seed: int = 0) -> Se
         joints=joints,
         round_trip=rt,
         findings=tuple(robot.check()),
-        checks=tuple(verify(robot)),
+        checks=tuple(self_checks(robot)),
     )

@@ -12,6 +12,7 @@ from dharm.io.atomic import atomic_path
 from dharm.singularity.figures import Thresholds
 from dharm.viz.arm import ArmArtists, set_equal_limits
 from dharm.viz.geometry import arm_geometry
+from dharm.viz.output import pyplot
 
 __all__ = ["animate", "frame_times", "trajectory_arrays"]
 
@@ -97,10 +98,7 @@ def animate(
     needs ffmpeg (a DharmError says so when it is missing). The file is written under a
     temporary name in the same folder and renamed, so it is whole or absent.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     from matplotlib import animation
 
     if not isinstance(fps, (int, float)) or not np.isfinite(fps) or fps <= 0:

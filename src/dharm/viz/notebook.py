@@ -13,6 +13,8 @@ import io
 
 import numpy as np
 
+from dharm.viz.output import pyplot
+
 __all__ = ["check_html", "robot_png", "screen_html", "trajectory_html"]
 
 
@@ -31,18 +33,9 @@ def _img(png: bytes) -> str:
     return f'<img alt="plot" src="data:image/png;base64,{base64.b64encode(png).decode()}">'
 
 
-def _agg():
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
 def robot_png(robot, q=None) -> bytes:
     """Return a PNG of the arm at q (default 0 inside the limits) with its frames."""
-    _agg()
+    pyplot()
     from dharm.viz.arm import home, plot_robot
     from dharm.viz.geometry import frame_size_for
 
@@ -64,7 +57,7 @@ def _fmt(v) -> str:
 
 
 def _measures_png(t, m, thresholds, title: str) -> bytes:
-    plt = _agg()
+    plt = pyplot()
     from dharm.viz.profiles import plot_measures
 
     fig, axes = plt.subplots(3, 1, figsize=(7, 5.5), sharex=True)
@@ -86,7 +79,7 @@ def screen_html(report) -> str:
 
 def trajectory_html(traj) -> str:
     """Return HTML for a `Trajectory`: its headline figures, measures and joint speeds."""
-    plt = _agg()
+    plt = pyplot()
     from dharm.viz.profiles import plot_joint_speeds, plot_measures
 
     s = traj.summary()

@@ -4,15 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from dharm.viz.output import pyplot
+
 
 def _axes(ax):
     if ax is None:
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        import matplotlib.pyplot as plt
-
-        _, ax = plt.subplots(figsize=(8, 3))
+        _, ax = pyplot().subplots(figsize=(8, 3))
     return ax
 
 
@@ -22,16 +19,11 @@ def plot_measures(t, m, *, thresholds=None, axes=None, title=""):
     `m` is a Measures with arrays (N,); thresholds draw the 0.95/0.99 lines on P and the
     σ_min warning/critical lines.
     """
-    import matplotlib
-
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
-
     from dharm.singularity.figures import Thresholds
 
     th = thresholds or Thresholds()
     if axes is None:
-        _, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+        _, axes = pyplot().subplots(3, 1, figsize=(8, 7), sharex=True)
     a_p, a_c, a_s = axes
     a_p.plot(t, m.parallel_index, color="C0", label="planned")
     a_p.axhline(th.p_warning, color="orange", ls="--", lw=1, label=f"warning {th.p_warning:g}")
