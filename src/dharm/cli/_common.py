@@ -1,4 +1,7 @@
-"""Shared pieces of the `dharm` command: the Typer app, common options, joint parsing."""
+"""Shared pieces of the `dharm` command: the Typer app, joint and pose parsing, output.
+
+The options several commands share are in `dharm.cli.options`.
+"""
 
 from __future__ import annotations
 
@@ -12,20 +15,6 @@ app = typer.Typer(
     # Plain help text: rich markup would eat the units in square brackets ("[m]").
     rich_markup_mode=None,
 )
-# Joint values such as -1.57 must reach the command as numbers, not as unknown options.
-NUMBERS = {"ignore_unknown_options": True}
-
-ROBOT = typer.Argument(
-    ..., help="Built-in robot name (see `dharm robots`) or a .yaml/.json/.urdf file."
-)
-DEG = typer.Option(
-    False,
-    "--deg",
-    help="Joint angles and rpy in degrees, wherever the command reads angles "
-    "(prismatic joints stay in metres).",
-)
-JSON = typer.Option(False, "--json", help="Print JSON instead of a table.")
-TIP = typer.Option(None, "--tip", help="URDF tip link, for a branching tree.")
 
 
 def console():
@@ -53,6 +42,11 @@ def numbers(text: str, option: str, count: int | None = None) -> list[float]:
     if count is not None and len(values) != count:
         raise InputError(f"{option}: expected {expected}, got {len(values)} in {text!r}")
     return values
+
+
+def joints_option(robot, text: str, degrees: bool, option: str):
+    """Return joint values (n,) in SI from a comma-separated option such as ``--from``."""
+    return joint_values(robot, numbers(text, option, robot.n), degrees, option=option)
 
 
 def joint_values(robot, values, degrees: bool, *, option: str = "Q", limits: bool = True):
@@ -94,11 +88,12 @@ def joint_values(robot, values, degrees: bool, *, option: str = "Q", limits: boo
     return q
 
 
-DASK = typer.Option(
-    None,
-    "--dask",
-    help="Run on a Dask cluster: a scheduler address (host:8786) or local[:N] for N local worker processes.",
-)
+def robot_at(robot: str, q, degrees: bool, tip: str | None):
+    """Return (Robot, q (n,) in SI) for a command's ROBOT and Q, Q checked against the limits."""
+    from dharm.io.files import load
+
+    r = load(robot, tip=tip)
+    return r, joint_values(r, q, degrees)
 
 
 def on_cluster(spec, work):

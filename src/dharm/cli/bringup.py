@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import DEG, JSON, ROBOT, TIP, app, numbers, print_json
+from dharm.cli._common import app, joints_option, print_json
+from dharm.cli.options import DEG, JSON, ROBOT, TIP
 
 calibrate_app = typer.Typer(
     no_args_is_help=True,
@@ -94,14 +95,13 @@ def compare(
     import numpy as np
 
     from dharm.bringup import compare as run
-    from dharm.cli._common import joint_values
     from dharm.io.files import load
 
     # --tip picks the end link of whichever model is a URDF (a robot file has no links).
     ra, rb = (load(m, tip=tip if str(m).lower().endswith(".urdf") else None) for m in (a, b))
     Q = None
     if at:
-        Q = np.array([joint_values(ra, numbers(v, "--at", ra.n), deg, option="--at") for v in at])
+        Q = np.array([joints_option(ra, v, deg, "--at") for v in at])
     rep = run(ra, rb, Q=Q, samples=samples)
     if as_json:
         print_json(
@@ -128,6 +128,15 @@ def compare(
         raise typer.Exit(1)
 
 
+def _measured(data, robot, tip, deg, mm):
+    # The nominal robot and the measurements of the CSV file `data` taken on it.
+    from dharm.io.files import load
+    from dharm.io.measurements import read_measurements
+
+    r = load(robot, tip=tip)
+    return r, read_measurements(data, r, degrees=deg, mm=mm)
+
+
 def _save(robot, out):
     if out is None:
         return
@@ -150,12 +159,9 @@ def calibrate_tcp(
 
     from dharm.calibrate import tcp
     from dharm.errors import DataFileError
-    from dharm.io.files import load
-    from dharm.io.measurements import read_measurements
     from dharm.se3 import inverse
 
-    r = load(robot, tip=tip)
-    m = read_measurements(data, r, degrees=deg, mm=mm)
+    r, m = _measured(data, robot, tip, deg, mm)
     if m.poses is not None:
         flange = m.poses
     elif m.Q is not None:
@@ -184,11 +190,8 @@ def calibrate_identify(
     """Identify DH parameters, joint zero offsets, base and tool from joint readings and measured tool positions."""
     from dharm.calibrate import identify
     from dharm.errors import DataFileError
-    from dharm.io.files import load
-    from dharm.io.measurements import read_measurements
 
-    r = load(robot, tip=tip)
-    m = read_measurements(data, r, degrees=deg, mm=mm)
+    r, m = _measured(data, robot, tip, deg, mm)
     if m.Q is None or m.positions is None:
         raise DataFileError(
             f"{data}: expected joint columns ({', '.join(r.joint_names)}) and the measured x y z"

@@ -6,7 +6,8 @@ import sys
 
 import typer
 
-from dharm.cli._common import DASK, JSON, app, on_cluster, print_json
+from dharm.cli._common import app, on_cluster, print_json
+from dharm.cli.options import DASK, JSON
 
 
 @app.command()

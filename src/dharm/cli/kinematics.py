@@ -4,36 +4,22 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import (
-    DEG,
-    JSON,
-    NUMBERS,
-    ROBOT,
-    TIP,
-    app,
-    joint_values,
-    numbers,
-    print_json,
-    target_pose,
-)
+from dharm.cli._common import app, joints_option, print_json, robot_at, target_pose
+from dharm.cli.options import DEG, JSON, NUMBERS, ROBOT, TIP, Q
 
 
 @app.command(context_settings=NUMBERS)
 def fk(
     robot: str = ROBOT,
-    q: list[float] = typer.Argument(
-        ..., help="Joint values, base to tool [rad, or deg with --deg; m]."
-    ),
+    q: list[float] = Q,
     deg: bool = DEG,
     tip: str = TIP,
     as_json: bool = JSON,
 ) -> None:
     """Print the tool pose T_base_tool for joint values Q (inside the joint limits)."""
-    from dharm.io.files import load
     from dharm.se3 import as_quat, as_xyz_rpy
 
-    r = load(robot, tip=tip)
-    qv = joint_values(r, q, deg)
+    r, qv = robot_at(robot, q, deg, tip)
     T = r.fk(qv)
     xyz, rpy = as_xyz_rpy(T, degrees=deg)
     if as_json:
@@ -92,7 +78,7 @@ def ik(
     T = target_pose(pose_values, deg)
     q_from = None
     if start is not None:
-        q_from = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")
+        q_from = joints_option(r, start, deg, "--from")
     revolute = np.array([t == "revolute" for t in r.joint_types])
 
     def show(q):

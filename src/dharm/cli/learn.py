@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import JSON, ROBOT, TIP, app, print_json
+from dharm.cli._common import app, print_json
+from dharm.cli.options import JSON, ROBOT, TIP
 
 
 @app.command()

@@ -6,7 +6,8 @@ import math
 
 import typer
 
-from dharm.cli._common import JSON, ROBOT, TIP, app, console
+from dharm.cli._common import app, console
+from dharm.cli.options import JSON, ROBOT, TIP
 from dharm.io.jsontext import dumps
 
 
@@ -36,12 +37,12 @@ def info(robot: str = ROBOT, tip: str = TIP, as_json: bool = JSON) -> None:
 
     Exits 1 when a kinematic self-check fails.
     """
-    from dharm.diagnostics import verify
+    from dharm.diagnostics import self_checks
     from dharm.io.files import load
 
     r = load(robot, tip=tip)
     findings = r.check()
-    checks = verify(r)
+    checks = self_checks(r)
     if as_json:
         print(dumps(_info_dict(r, findings, checks), indent=2))
     else:

@@ -8,37 +8,31 @@ import sys
 import typer
 
 from dharm.cli._common import (
-    DASK,
-    DEG,
-    JSON,
-    NUMBERS,
-    ROBOT,
-    TIP,
     app,
     joint_values,
+    joints_option,
     numbers,
     on_cluster,
     print_json,
+    robot_at,
     target_pose,
 )
+from dharm.cli.options import DASK, DEG, JSON, NUMBERS, ROBOT, TIP, Q
 
 
 @app.command(context_settings=NUMBERS)
 def measures(
     robot: str = ROBOT,
-    q: list[float] = typer.Argument(
-        ..., help="Joint values, base to tool [rad, or deg with --deg; m]."
-    ),
+    q: list[float] = Q,
     deg: bool = DEG,
     tip: str = TIP,
     as_json: bool = JSON,
 ) -> None:
     """Print σ_min, condition, manipulability and the parallel index at Q, with the state."""
-    from dharm.io.files import load
     from dharm.singularity.figures import Thresholds, measures, state
 
-    r = load(robot, tip=tip)
-    m = measures(r, joint_values(r, q, deg))
+    r, qv = robot_at(robot, q, deg, tip)
+    m = measures(r, qv)
     st = ("normal", "warning", "critical")[int(state(m, Thresholds()))]
     data = {
         "robot": r.name,
@@ -154,22 +148,15 @@ def map_command(
 
 
 def _plot_map(smap, png) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
 
-    from dharm.io.atomic import atomic_path
     from dharm.viz.maps import plot_slices
+    from dharm.viz.output import pyplot, write_png
 
+    pyplot()
     result = plot_slices(smap)
-    fig = (result[0] if isinstance(result, (list, tuple, np.ndarray)) else result).figure
-    try:
-        with atomic_path(png) as tmp:
-            fig.savefig(tmp, dpi=110)
-    finally:
-        plt.close(fig)
+    first = result[0] if isinstance(result, (list, tuple, np.ndarray)) else result
+    write_png(first.figure, png)
 
 
 @app.command(context_settings=NUMBERS)
@@ -197,7 +184,7 @@ def escape(
     from dharm.singularity.escapes import escape as find_escape
 
     r = load(robot, tip=tip)
-    q_now = joint_values(r, numbers(start, "--from", r.n), deg, option="--from")
+    q_now = joints_option(r, start, deg, "--from")
     T = target_pose(pose_values, deg)
     e = find_escape(r, T, q_now, margin, measure=measure, max_step=max_step)
     data = {

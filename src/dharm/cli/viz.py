@@ -4,24 +4,14 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import DEG, NUMBERS, ROBOT, TIP, app, joint_values
-
-
-def _agg():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+from dharm.cli._common import app, robot_at
+from dharm.cli.options import DEG, NUMBERS, ROBOT, TIP, Q
 
 
 @app.command(context_settings=NUMBERS)
 def show(
     robot: str = ROBOT,
-    q: list[float] = typer.Argument(
-        ..., help="Joint values, base to tool [rad, or deg with --deg; m]."
-    ),
+    q: list[float] = Q,
     deg: bool = DEG,
     png: str = typer.Option(
         None, "--png", help="PNG file to write (default: ROBOT_NAME.png in this folder)."
@@ -33,22 +23,16 @@ def show(
     tip: str = TIP,
 ) -> None:
     """Draw the arm at Q: links, joint axes and frames, watched joints coloured by risk."""
-    from dharm.io.atomic import atomic_path
-    from dharm.io.files import load
     from dharm.viz.arm import plot_robot
     from dharm.viz.geometry import frame_size_for
+    from dharm.viz.output import pyplot, write_png
 
-    plt = _agg()
-    r = load(robot, tip=tip)
-    qv = joint_values(r, q, deg)
+    pyplot()
+    r, qv = robot_at(robot, q, deg, tip)
     size = frame_size_for(r) if frame_size is None else frame_size
     ax = plot_robot(r, qv, frames=frames, frame_size=size)
     target = png if png is not None else f"{r.name}.png"
-    try:
-        with atomic_path(target) as tmp:
-            ax.figure.savefig(tmp, dpi=110)
-    finally:
-        plt.close(ax.figure)
+    write_png(ax.figure, target)
     print(f"wrote {target}")
 
 
