@@ -19,6 +19,9 @@ with these rules where the textbook leaves a choice:
 Axes a little off parallel have a common normal far away: a DH table would then carry
 lengths of kilometres and lose the round trip to rounding. Such a pair is refused with a
 `ModelError` naming it (the known weakness of DH for nearly parallel axes).
+
+`rebuild` gives a DH robot another table, joint directions, base or tool, and keeps the
+rest of the model (calibration, bring-up, a task's extra tool).
 """
 
 from __future__ import annotations
@@ -191,3 +194,25 @@ def line_rows(robot) -> np.ndarray:
     tool: two models of one arm have equal entries there (`dharm.bringup.compare`).
     """
     return _rows(dh_frames(robot, Convention.STANDARD), Convention.STANDARD)
+
+
+def rebuild(robot, *, rows=None, directions=None, base=None, tool=None):
+    """Return the DH robot `robot` with some of its table, directions, base or tool replaced.
+
+    Names, types, limits, speeds, watched pairs and description are kept.
+    """
+    return Robot.from_dh(
+        robot.dh.rows if rows is None else rows,
+        convention=robot.dh.convention,
+        joint_types=list(robot.joint_types),
+        qlim=robot.qlim,
+        qd_max=robot.qd_max,
+        directions=robot.directions if directions is None else directions,
+        names=robot.joint_names,
+        base=robot.base if base is None else base,
+        tool=robot.tool if tool is None else tool,
+        name=robot.name,
+        watched=robot.watched,
+        description=robot.description,
+        source=robot.source,
+    )

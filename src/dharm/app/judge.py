@@ -16,7 +16,7 @@ a joint range wider than a full turn, is listed but does not count). The verdict
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -105,14 +105,7 @@ class Criterion:
 
     def to_dict(self) -> dict:
         """Return {name, value, limit, ok, unit, text} as plain values (for JSON)."""
-        return {
-            "name": self.name,
-            "value": self.value,
-            "limit": self.limit,
-            "ok": self.ok,
-            "unit": self.unit,
-            "text": self.text,
-        }
+        return asdict(self)
 
 
 @dataclass(frozen=True)

@@ -75,6 +75,7 @@ from dharm.io.fields import (
 )
 from dharm.motion.path import PEAK_RATE, SERVO_PERIOD, Path
 from dharm.robot import PRISMATIC, Robot
+from dharm.todh import rebuild
 
 STRATEGIES = ("auto", "nullspace", "offset", "detour", "none")
 CONTROLLERS = ("pinv", "dls", "guarded")
@@ -191,21 +192,7 @@ def with_tool(robot: Robot, T_flange_extra) -> Robot:
 
     X = check_pose(T_flange_extra, name="tool")
     if robot.dh is not None:
-        return Robot.from_dh(
-            robot.dh.rows,
-            convention=robot.dh.convention,
-            joint_types=list(robot.joint_types),
-            qlim=robot.qlim,
-            qd_max=robot.qd_max,
-            directions=robot.directions,
-            names=robot.joint_names,
-            base=robot.base,
-            tool=robot.tool @ X,
-            name=robot.name,
-            watched=robot.watched,
-            description=robot.description,
-            source=robot.source,
-        )
+        return rebuild(robot, tool=robot.tool @ X)
     fields = {f: getattr(robot, f) for f in robot.__dataclass_fields__ if not f.startswith("_")}
     F = np.array(robot.F)
     F[-1] = F[-1] @ X  # the tool is folded into the chain's last fixed transform

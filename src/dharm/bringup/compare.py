@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dharm.errors import InputError
-from dharm.todh import line_rows
+from dharm.todh import line_rows, rebuild
 
 #: Geometry entries closer than this [m or rad] count as equal.
 GEOMETRY_TOL = 1e-6
@@ -180,7 +180,6 @@ def _invariant(n) -> np.ndarray:
 
 def _candidates(r):
     # (kind, row index, detail, robot with that slip undone) on r's own table.
-    from dharm.calibrate.params import rebuild
 
     rows, dirs = r.dh.rows, r.directions
 

@@ -15,33 +15,10 @@ import numpy as np
 
 from dharm.dh import Convention, dh_transform
 from dharm.errors import ModelError
+from dharm.todh import rebuild
 
 FIELDS = ("θ", "d", "a", "α")
 _RX_PI = np.diag([1.0, -1.0, -1.0, 1.0])
-
-
-def rebuild(robot, *, rows=None, directions=None, base=None, tool=None):
-    """Return the DH robot `robot` with some of its table, directions, base or tool replaced.
-
-    Names, types, limits, speeds, watched pairs and description are kept.
-    """
-    from dharm.robot import Robot
-
-    return Robot.from_dh(
-        robot.dh.rows if rows is None else rows,
-        convention=robot.dh.convention,
-        joint_types=list(robot.joint_types),
-        qlim=robot.qlim,
-        qd_max=robot.qd_max,
-        directions=robot.directions if directions is None else directions,
-        names=robot.joint_names,
-        base=robot.base if base is None else base,
-        tool=robot.tool if tool is None else tool,
-        name=robot.name,
-        watched=robot.watched,
-        description=robot.description,
-        source=robot.source,
-    )
 
 
 def small_motion(xi) -> np.ndarray:

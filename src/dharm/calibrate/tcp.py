@@ -43,7 +43,7 @@ class TCPResult:
 
     def apply(self, robot):
         """Return `robot` with this tool (a URDF chain becomes its DH description first)."""
-        from dharm.calibrate.params import rebuild
+        from dharm.todh import rebuild
 
         return rebuild(robot if robot.dh is not None else robot.to_dh(), tool=self.tool)
 
