@@ -31,13 +31,24 @@ def test_vendor_tables_with_long_wrist_offsets_have_no_scale_jump(name):
     assert not [f for f in VENDOR[name]().check() if "next-largest" in f.message]
 
 
-def test_verify_passes_on_a_good_table():
-    from dharm.diagnostics import verify
+def test_self_checks_pass_on_a_good_table():
+    from dharm.diagnostics import self_checks
 
-    checks = verify(dharm.Robot.from_dh(ur5_table()))
+    checks = self_checks(dharm.Robot.from_dh(ur5_table()))
     assert [c.name for c in checks] == [
         "jacobian vs finite differences",
         "link transforms multiply to fk",
         "single-joint sweeps are circles",
     ]
     assert all(c.passed for c in checks)
+
+
+def test_the_former_names_still_work():
+    from dharm import diagnostics
+
+    robot = dharm.Robot.from_dh(ur5_table())
+    with pytest.warns(DeprecationWarning, match="self_checks"):
+        old = diagnostics.verify(robot, samples=5)
+    assert old == diagnostics.self_checks(robot, samples=5)
+    assert isinstance(old[0], diagnostics.VerifyResult)
+    assert diagnostics.check_robot(robot) == diagnostics.model_findings(robot) == robot.check()

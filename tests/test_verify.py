@@ -1,4 +1,4 @@
-"""dharm's self-checks (`dharm.diagnostics.verify`) pass on sound models and fail on broken ones.
+"""dharm's self-checks (`dharm.diagnostics.self_checks`) pass on sound models and fail on broken ones.
 
 A Robot's kinematics all come from one chain, so a broken model is made by overriding
 one method in a subclass: the check that watches that property must fail, naming it.
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import dharm
-from dharm.diagnostics import verify
+from dharm.diagnostics import self_checks
 
 
 def _fields(robot):
@@ -46,7 +46,7 @@ def _by_name(results):
 
 @pytest.mark.parametrize("name", ["ur5", "panda", "stanford"])
 def test_sound_models_pass_every_check(name):
-    results = verify(dharm.load(name))
+    results = self_checks(dharm.load(name))
     assert len(results) == 3 and all(r.passed for r in results)
     assert all(r.worst <= r.bound for r in results)
 
@@ -61,7 +61,7 @@ def test_sound_models_pass_every_check(name):
 )
 def test_a_broken_model_fails_the_check_that_watches_it(broken, failing):
     robot = broken(**_fields(dharm.load("ur5")))
-    results = _by_name(verify(robot))
+    results = _by_name(self_checks(robot))
     assert not results[failing].passed and results[failing].worst > results[failing].bound
     assert all(r.passed for n, r in results.items() if n != failing)
 

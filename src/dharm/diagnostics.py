@@ -1,13 +1,17 @@
 """Model findings (units, signs, scale jumps, odd limits) and kinematic self-checks.
 
-`check_robot` (what `robot.check()` returns) looks at a model's numbers; `verify` runs
-the self-checks an engineer does by hand on a new table (Jacobian against finite
-differences, link transforms against FK, single-joint sweeps are circles).
+`model_findings` (what `robot.check()` returns) looks at a model's numbers;
+`self_checks` runs the checks an engineer does by hand on a new table (Jacobian against
+finite differences, link transforms against FK, single-joint sweeps are circles).
+
+The older names `check_robot`, `verify` and `VerifyResult` still work; `verify` warns,
+since "verified" elsewhere means an IK solution whose FK meets the tolerances.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,7 +41,17 @@ MAX_PLAUSIBLE_LENGTH = 5.0
 SCALE_JUMP = 5.0
 
 
-def check_robot(robot) -> list[Finding]:
+__all__ = [
+    "MAX_PLAUSIBLE_LENGTH",
+    "SCALE_JUMP",
+    "Finding",
+    "SelfCheck",
+    "model_findings",
+    "self_checks",
+]
+
+
+def model_findings(robot) -> list[Finding]:
     """Return findings for `robot` (empty when nothing looks suspicious)."""
     findings: list[Finding] = []
     revolute = np.array([t == "revolute" for t in robot.joint_types])
@@ -126,7 +140,7 @@ def _reach(robot) -> float:
 
 
 @dataclass(frozen=True)
-class VerifyResult:
+class SelfCheck:
     """One self-check: its name, whether it passed, the worst value met and the bound."""
 
     name: str
@@ -150,7 +164,7 @@ def _fd_jacobian(robot, Q, eps=1e-6):
     return np.swapaxes(np.concatenate([lin, ang], axis=-1), 1, 2)
 
 
-def verify(robot, *, samples: int = 50, seed: int = 0) -> list[VerifyResult]:
+def self_checks(robot, *, samples: int = 50, seed: int = 0) -> list[SelfCheck]:
     """Return self-checks on random configurations inside the limits.
 
     - the Jacobian agrees with central finite differences of FK;
@@ -161,9 +175,7 @@ def verify(robot, *, samples: int = 50, seed: int = 0) -> list[VerifyResult]:
     Q = robot.random_q(samples, seed=seed)
     out = []
     err = float(np.abs(robot.jacobian(Q) - _fd_jacobian(robot, Q)).max())
-    out.append(
-        VerifyResult("jacobian vs finite differences", err < 1e-6, err, 1e-6, "max |J - J_fd|")
-    )
+    out.append(SelfCheck("jacobian vs finite differences", err < 1e-6, err, 1e-6, "max |J - J_fd|"))
 
     A = robot.link_transforms(Q)
     T = np.broadcast_to(robot.base, (samples, 4, 4))
@@ -171,7 +183,7 @@ def verify(robot, *, samples: int = 50, seed: int = 0) -> list[VerifyResult]:
         T = T @ A[:, i]
     err = float(np.abs(T @ robot.tool - robot.fk(Q)).max())
     out.append(
-        VerifyResult("link transforms multiply to fk", err < 1e-12, err, 1e-12, "max |∏A - fk|")
+        SelfCheck("link transforms multiply to fk", err < 1e-12, err, 1e-12, "max |∏A - fk|")
     )
 
     q0 = Q[0]
@@ -187,5 +199,21 @@ def verify(robot, *, samples: int = 50, seed: int = 0) -> list[VerifyResult]:
         along = rel @ frame[:3, 2]
         radius = np.linalg.norm(rel - np.outer(along, frame[:3, 2]), axis=1)
         worst = max(worst, float(np.ptp(along)), float(np.ptp(radius)))
-    out.append(VerifyResult("single-joint sweeps are circles", worst < 1e-9, worst, 1e-9, "[m]"))
+    out.append(SelfCheck("single-joint sweeps are circles", worst < 1e-9, worst, 1e-9, "[m]"))
     return out
+
+
+#: The former names: the findings were `check_robot` (still what `robot.check()` calls),
+#: a self-check's result `VerifyResult`.
+check_robot = model_findings
+VerifyResult = SelfCheck
+
+
+def verify(robot, *, samples: int = 50, seed: int = 0) -> list[SelfCheck]:
+    """Deprecated name of `self_checks` (same arguments, same result)."""
+    warnings.warn(
+        "dharm.diagnostics.verify is now dharm.diagnostics.self_checks",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return self_checks(robot, samples=samples, seed=seed)
