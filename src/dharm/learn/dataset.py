@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.learn.log import read_log
 from dharm.learn.model import atomic_savez
 
 #: The seed article's pose noise: ±5 mm per axis, up to 2° about a random axis [m, rad].
@@ -279,42 +280,6 @@ def make_dataset(
     return data
 
 
-def _read_log(path, robot) -> np.ndarray:
-    # A header names the columns: q_<joint> (dharm's trajectory CSV) or <joint>; without
-    # a header the file holds exactly n columns, one per joint.
-    p = Path(path)
-    try:
-        first = p.read_text(encoding="utf-8").splitlines()[:1]
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"{p}: expected a readable CSV file of joint values, got {exc}") from None
-    tokens = [t.strip() for t in first[0].split(",")] if first else []
-    try:
-        [float(t) for t in tokens]
-        header = None
-    except ValueError:
-        header = tokens
-    try:
-        data = np.loadtxt(p, delimiter=",", skiprows=0 if header is None else 1, ndmin=2)
-    except ValueError as exc:
-        raise InputError(f"{p}: expected numbers in every row, got {exc}") from None
-    if header is None:
-        if data.shape[1] != robot.n:
-            raise InputError(
-                f"{p}: expected {robot.n} columns (one per joint of {robot.name}) or a header naming them, "
-                f"got {data.shape[1]} columns"
-            )
-        return data
-    cols = []
-    for j in robot.joint_names:
-        for name in (f"q_{j}", j):
-            if name in header:
-                cols.append(header.index(name))
-                break
-        else:
-            raise InputError(f"{p}: expected a column q_{j} or {j} in the header, got {header}")
-    return data[:, cols]
-
-
 def from_log(
     path,
     robot,
@@ -327,15 +292,25 @@ def from_log(
     augment: int = 0,
     jitter: float = SEED_JITTER,
     p_max: float = P_MAX,
+    degrees: bool = False,
     out=None,
 ) -> Dataset:
     """Return a data set from a recorded joint trajectory (CSV), for fine-tuning.
+
+    The CSV's header names the joint columns, ``q_<joint>`` (dharm's trajectory CSV) or
+    ``<joint>``, or it holds exactly n bare columns; values in rad and m, or revolute
+    columns in degrees with `degrees=True` (`dharm.learn.log`).
 
     The columns are smoothed by a Savitzky–Golay filter (scipy, `window` samples,
     polynomial order `polyorder`); sample k's answer is the smoothed q_k, its target
     fk(q_k), its current configuration the smoothed q_{k − lag} (where the arm was
     `lag` samples earlier). Samples outside the limits or past `p_max` are dropped;
     `pose_noise`, `augment` and `jitter` as in `make_dataset`.
+
+    Raises:
+        InputError: a bad file or option; a log that looks like degrees without
+            `degrees=True`; no sample kept (saying how many rows fell outside the
+            limits and past `p_max`).
     """
     from scipy.signal import savgol_filter
 
@@ -348,12 +323,7 @@ def from_log(
         )
     noise = _check_noise(pose_noise)
     p_max = _check_fraction(p_max, "p_max")
-    raw = _read_log(path, robot)
-    if not np.isfinite(raw).all():
-        r = int(np.argwhere(~np.isfinite(raw))[0, 0])
-        raise InputError(
-            f"{path}: row {r + 1}: expected finite joint values, got {raw[r].tolist()}"
-        )
+    raw = read_log(path, robot, degrees=degrees)
     if len(raw) < max(window, lag + 1):
         raise InputError(
             f"{path}: expected at least {max(window, lag + 1)} rows (window {window}, lag {lag}), got {len(raw)}"
@@ -374,12 +344,18 @@ def from_log(
         p_max=p_max,
         rng=rng,
     )
+    if not len(q):
+        raise InputError(
+            f"{path}: no sample kept of {len(raw) - lag}: {int((~inside).sum())} outside the "
+            f"joint limits of {robot.name}, {dropped} past p_max = {p_max}"
+        )
     info = {
         "source": str(path),
         "rows": len(raw),
         "kept": len(q),
         "outside_limits": int((~inside).sum()),
         "dropped_p": dropped,
+        "degrees": bool(degrees),
         "lag": lag,
         "window": window,
         "polyorder": polyorder,

@@ -30,7 +30,7 @@ def in_limits(x: float, lo: float, hi: float) -> float | None:
 
 
 def degrees_text(x: float, lo: float, hi: float) -> str:
-    """The angle x [rad] in degrees as `in_limits` picks it ("188.1°", "90° (unreachable)")."""
+    """The angle x [rad] in degrees as `in_limits` picks it ("188.1°", "90° (outside the limits)")."""
     shown = in_limits(x, lo, hi)
     if shown is None:
         return f"{round(math.degrees(math.remainder(x, _TURN)), 4) + 0.0:.4g}° (outside the limits)"
