@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -60,6 +61,27 @@ def _check_number(value, name: str, lo: float, *, integer: bool = False, inclusi
         kind = "an integer" if integer else "a number"
         raise InputError(f"{name}: expected {kind} {'≥' if inclusive else '>'} {lo}, got {value!r}")
     return int(value) if integer else float(value)
+
+
+@dataclass(frozen=True)
+class _Settings:
+    """`train`'s options once checked: the layers, the passes, the loss, when to stop.
+
+    n_val: samples held out for validation; time_limit [s] or None; the rest as in `train`.
+    """
+
+    widths: tuple[int, ...]
+    epochs: int
+    batch_size: int
+    lr: float
+    p_weight: float
+    pose_weight: float
+    p_threshold: float
+    n_val: int
+    patience: int
+    seed: int
+    time_limit: float | None
+    progress: bool
 
 
 def train(
@@ -117,55 +139,37 @@ def train(
     # One thread: these tensors are small, and on a shared machine a second torch thread
     # waiting for a busy core made each step 25 times slower (measured).
     torch.set_num_threads(1)
+    cfg = _Settings(
+        widths=widths,
+        epochs=epochs,
+        batch_size=batch_size,
+        lr=lr,
+        p_weight=p_weight,
+        pose_weight=pose_weight,
+        p_threshold=p_threshold,
+        n_val=n_val,
+        patience=patience,
+        seed=seed,
+        time_limit=time_limit,
+        progress=progress,
+    )
     try:
-        return _fit(
-            torch,
-            robot,
-            data,
-            widths,
-            epochs,
-            batch_size,
-            lr,
-            p_weight,
-            p_threshold,
-            n_val,
-            patience,
-            seed,
-            time_limit,
-            progress,
-            pose_weight,
-        )
+        return _fit(torch, robot, data, cfg)
     finally:
         torch.set_num_threads(threads)
 
 
-def _fit(
-    torch,
-    robot,
-    data,
-    widths,
-    epochs,
-    batch_size,
-    lr,
-    p_weight,
-    p_threshold,
-    n_val,
-    patience,
-    seed,
-    time_limit,
-    progress,
-    pose_weight,
-) -> LearnedIK:
+def _fit(torch, robot, data, cfg: _Settings) -> LearnedIK:
     from dharm.kernels.mlp import features_batch
     from dharm.learn.torch_kinematics import TorchChain
     from dharm.singularity.figures import watched_pairs
 
     t0 = time.perf_counter()
-    torch.manual_seed(seed)
+    torch.manual_seed(cfg.seed)
     norm = input_scaling(robot)
     X = features_batch(norm, np.ascontiguousarray(data.T), np.ascontiguousarray(data.q_current))
-    order = np.random.default_rng(seed).permutation(len(data))
-    val, fit = order[:n_val], order[n_val:]
+    order = np.random.default_rng(cfg.seed).permutation(len(data))
+    val, fit = order[: cfg.n_val], order[cfg.n_val :]
     f32 = torch.float32
     X_t = torch.as_tensor(X, dtype=f32)
     q_t = torch.as_tensor(data.q, dtype=f32)
@@ -174,16 +178,16 @@ def _fit(
     chain = TorchChain(robot, watched_pairs(robot), dtype=f32)
 
     layers, width = [], X.shape[1]
-    for h in widths:
+    for h in cfg.widths:
         layers += [torch.nn.Linear(width, h, dtype=f32), torch.nn.ReLU()]
         width = h
     last = torch.nn.Linear(width, robot.n, dtype=f32)
     torch.nn.init.zeros_(last.weight)  # start at the middle of the limits
     torch.nn.init.zeros_(last.bias)
     net = torch.nn.Sequential(*layers, last)
-    opt = torch.optim.Adam(net.parameters(), lr=lr)
+    opt = torch.optim.Adam(net.parameters(), lr=cfg.lr)
     sched = torch.optim.lr_scheduler.ReduceLROnPlateau(
-        opt, factor=0.5, patience=max(1, patience // 4)
+        opt, factor=0.5, patience=max(1, cfg.patience // 4)
     )
 
     T_t = torch.as_tensor(data.T[:, :3, :], dtype=f32)
@@ -193,19 +197,19 @@ def _fit(
         q_pred = mid + half * net(X_t[idx])
         mse = ((q_pred - q_t[idx]) ** 2).mean()
         loss = mse
-        if pose_weight > 0:
+        if cfg.pose_weight > 0:
             # Pose error of the proposal: (|Δp| / reach)² + ½‖ΔR‖²_F (≈ angle² when small).
             T_pred, Z = chain.fk(q_pred)
             d = T_pred[:, :3, :] - T_t[idx]
             pose = (d[:, :, 3] ** 2).sum(1) / reach**2 + 0.5 * (d[:, :, :3] ** 2).sum((1, 2))
-            loss = loss + pose_weight * pose.mean()
+            loss = loss + cfg.pose_weight * pose.mean()
         else:
             Z = chain.axes(q_pred)
-        if p_weight == 0:
+        if cfg.p_weight == 0:
             return loss, mse, torch.zeros(())
-        excess = torch.relu(chain.parallel_index(q_pred, Z) - p_threshold)
+        excess = torch.relu(chain.parallel_index(q_pred, Z) - cfg.p_threshold)
         pen = (excess**2).mean()
-        return loss + p_weight * pen, mse, pen
+        return loss + cfg.p_weight * pen, mse, pen
 
     from rich.console import Console
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
@@ -217,18 +221,18 @@ def _fit(
         TimeElapsedColumn(),
         TextColumn("{task.fields[status]}"),
         console=Console(stderr=True),
-        disable=not progress,
+        disable=not cfg.progress,
     )
-    task = bar.add_task("train", total=epochs, status="")
+    task = bar.add_task("train", total=cfg.epochs, status="")
     best = (math.inf, None, 0, 0.0, 0.0)
-    stop, rng, ran = "epochs", np.random.default_rng(seed + 1), 0
+    stop, rng, ran = "epochs", np.random.default_rng(cfg.seed + 1), 0
     val_t = torch.as_tensor(val)
     with bar:
-        for epoch in range(epochs):
+        for epoch in range(cfg.epochs):
             net.train()
             perm = torch.as_tensor(rng.permutation(fit))
-            for s in range(0, len(perm), batch_size):
-                loss, _, _ = losses(perm[s : s + batch_size])
+            for s in range(0, len(perm), cfg.batch_size):
+                loss, _, _ = losses(perm[s : s + cfg.batch_size])
                 opt.zero_grad()
                 loss.backward()
                 opt.step()
@@ -241,10 +245,10 @@ def _fit(
                 state = {k: t.detach().clone() for k, t in net.state_dict().items()}
                 best = (v, state, ran, v_mse, v_pen)
             bar.update(task, advance=1, status=f"val mse {v_mse:.2e} [rad²]  P pen {v_pen:.1e}")
-            if ran - best[2] >= patience:
+            if ran - best[2] >= cfg.patience:
                 stop = "early stopping"
                 break
-            if time_limit is not None and time.perf_counter() - t0 > time_limit:
+            if cfg.time_limit is not None and time.perf_counter() - t0 > cfg.time_limit:
                 stop = "time limit"
                 break
     net.load_state_dict(best[1])
@@ -259,20 +263,20 @@ def _fit(
     )
     info = {
         "samples": len(data),
-        "validation": int(n_val),
-        "hidden": list(widths),
+        "validation": int(cfg.n_val),
+        "hidden": list(cfg.widths),
         "epochs": ran,
         "best_epoch": best[2],
         "stopped_by": stop,
         "val_loss": best[0],
         "val_mse": best[3],
         "val_penalty": best[4],
-        "p_weight": p_weight,
-        "pose_weight": pose_weight,
-        "p_threshold": p_threshold,
-        "lr": lr,
-        "batch_size": batch_size,
-        "seed": seed,
+        "p_weight": cfg.p_weight,
+        "pose_weight": cfg.pose_weight,
+        "p_threshold": cfg.p_threshold,
+        "lr": cfg.lr,
+        "batch_size": cfg.batch_size,
+        "seed": cfg.seed,
         "seconds": time.perf_counter() - t0,
         "torch_threads": 1,
         "data": data.info,
@@ -283,7 +287,7 @@ def _fit(
         joint_types=robot.joint_types,
         qlim=robot.qlim,
         params=params,
-        dims=np.array([X.shape[1], *widths, robot.n]),
+        dims=np.array([X.shape[1], *cfg.widths, robot.n]),
         norm=norm,
         info=info,
     )
