@@ -427,7 +427,7 @@ def bench_guard(cfg: Config, rep: C.Report) -> None:
             per_repeat=t.per_repeat,
             n=robot.n,
             case=label,
-            state=g.step(q, v, 0.001).state,
+            state=str(g.step(q, v, 0.001).state),
             target=C.target(
                 us, "<=", GUARD_US, text="Guard.step ≤ 50 µs (7-axis)", metric="us_per_call"
             ),

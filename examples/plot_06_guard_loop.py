@@ -33,7 +33,8 @@ for cycle in range(2500):
     )
 
 t, P, sigma, ratio, states = map(np.array, zip(*log, strict=True))
-print("states met:", sorted(set(states)), "| peak |q̇|/q̇max:", ratio.max().round(3))
+met = [dharm.singularity.State(s).label for s in sorted(set(states))]  # states: int codes
+print("states met:", met, "| peak |q̇|/q̇max:", ratio.max().round(3))
 
 fig, axes = plt.subplots(3, 1, figsize=(7, 6), sharex=True)
 axes[0].plot(t, P)

@@ -7,7 +7,7 @@ import pytest
 
 import dharm
 from dharm.singularity.families import catalog
-from dharm.singularity.figures import measures
+from dharm.singularity.measures import measures
 
 
 def families(name):

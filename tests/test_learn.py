@@ -13,7 +13,7 @@ import dharm
 from dharm import learn
 from dharm.learn.torch_kinematics import TorchChain
 from dharm.learn.training import torch_forward
-from dharm.singularity.figures import watched_pairs
+from dharm.singularity.measures import watched_pairs
 
 
 @pytest.fixture(scope="module")

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 import dharm
 from dharm.kernels import nullspace as ns
-from dharm.singularity.figures import watched_pairs
+from dharm.singularity.measures import watched_pairs
 
 ROBOTS = ("lwr4", "humanoid7", "panda", "stanford")
 

@@ -7,7 +7,8 @@ import pytest
 from scipy.optimize import minimize
 
 import dharm
-from dharm.singularity.figures import Thresholds, measures, state
+from dharm.singularity.measures import measures
+from dharm.singularity.thresholds import Thresholds, state
 
 MODELS = [m for m in dharm.list_models() if dharm.load(m).watched]
 

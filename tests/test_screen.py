@@ -11,7 +11,7 @@ from dharm.motion.replanning import replan
 from dharm.motion.screening import UNREACHABLE, screen
 from dharm.se3 import pose_error
 from dharm.singularity.escapes import escape, joint_gradient, nullspace_escape
-from dharm.singularity.figures import measures
+from dharm.singularity.measures import measures
 
 
 def wrist_crossing(name="ur5"):

@@ -27,7 +27,8 @@ from dharm.app.advice import shifted
 from dharm.app.judge import judge
 from dharm.errors import TaskFileError
 from dharm.motion.screening import screen
-from dharm.singularity.figures import CRITICAL, Thresholds, measures, state
+from dharm.singularity.measures import measures
+from dharm.singularity.thresholds import CRITICAL, Thresholds, state
 
 ROBOTS = Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix/share/example-robot-data/robots"
 UR10_URDF = ROBOTS / "ur_description/urdf/ur10_robot.urdf"

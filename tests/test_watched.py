@@ -12,7 +12,8 @@ from scipy.optimize import least_squares
 import dharm
 from _robots import ur5_table
 from _vendor_arms import URDF, VENDOR, urdf_arm
-from dharm.singularity.figures import Thresholds, measures, parallel_index, state
+from dharm.singularity.measures import measures, parallel_index
+from dharm.singularity.thresholds import Thresholds, state
 from dharm.singularity.watched import watched_axes
 
 HELD_OUT = sorted(VENDOR) + sorted(URDF)

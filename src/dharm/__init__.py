@@ -25,7 +25,8 @@ from dharm.ik.result import IKResult
 from dharm.io.files import load, save
 from dharm.models import list_models
 from dharm.robot import Robot
-from dharm.singularity.figures import Measures, Thresholds, measures
+from dharm.singularity.measures import Measures, measures
+from dharm.singularity.thresholds import Thresholds
 
 
 def screen(robot, path, q0, **options):

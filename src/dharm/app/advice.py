@@ -18,7 +18,7 @@ import numpy as np
 from dharm.errors import DharmError
 from dharm.motion.path import Path
 from dharm.motion.screening import screen
-from dharm.singularity.figures import CRITICAL, Thresholds
+from dharm.singularity.thresholds import CRITICAL, Thresholds
 
 #: Shifts of the whole path tried along each direction [m], smallest first.
 SHIFTS = (0.001, 0.002, 0.004, 0.007, 0.01, 0.015, 0.02, 0.03, 0.05, 0.075, 0.1)

@@ -22,7 +22,7 @@ import numpy as np
 
 from dharm.errors import InputError
 from dharm.motion.tracking import Trajectory
-from dharm.singularity.figures import CRITICAL, WARNING, Thresholds, state
+from dharm.singularity.thresholds import CRITICAL, WARNING, Thresholds, state
 
 VERDICTS = ("safe", "needs_guard", "unsafe")
 #: Default largest position tracking error [m]: 0.1 mm, the servo-cycle deviation that

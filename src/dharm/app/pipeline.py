@@ -18,7 +18,7 @@ from dharm.app.task import Task
 from dharm.motion.replanning import ReplanResult, replan
 from dharm.motion.screening import UNREACHABLE, ScreenReport, screen
 from dharm.motion.tracking import Trajectory, track, trajectory_from_joints
-from dharm.singularity.figures import Thresholds
+from dharm.singularity.thresholds import Thresholds
 
 
 @dataclass(frozen=True)

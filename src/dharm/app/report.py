@@ -7,7 +7,7 @@ from pathlib import Path as FilePath
 import numpy as np
 
 from dharm.app.pipeline import CheckResult
-from dharm.singularity.figures import Thresholds
+from dharm.singularity.thresholds import Thresholds
 
 
 def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
@@ -33,7 +33,7 @@ def write_outputs(result: CheckResult, out_dir) -> list[FilePath]:
     )
     files.append(write_mat(out / "trajectory.mat", traj.t, traj.q, traj.qd, robot.joint_names))
 
-    from dharm.singularity.figures import measures
+    from dharm.singularity.measures import measures
     from dharm.viz.output import pyplot, write_png
 
     plt = pyplot()

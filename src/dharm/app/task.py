@@ -346,7 +346,7 @@ def _start(value, robot: Robot, at: Where, length: float, angle: float, units) -
 
 
 def _thresholds(value, at: Where) -> dict:
-    from dharm.singularity.figures import Thresholds
+    from dharm.singularity.thresholds import Thresholds
 
     if value is None:
         return Thresholds().to_dict()

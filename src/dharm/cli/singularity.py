@@ -29,7 +29,8 @@ def measures(
     as_json: bool = JSON,
 ) -> None:
     """Print σ_min, condition, manipulability and the parallel index at Q, with the state."""
-    from dharm.singularity.figures import Thresholds, measures, state
+    from dharm.singularity.measures import measures
+    from dharm.singularity.thresholds import Thresholds, state
 
     r, qv = robot_at(robot, q, deg, tip)
     m = measures(r, qv)

@@ -381,7 +381,8 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
 def _singular_note(robot, q) -> str:
     # Name what makes the closest configuration ill-conditioned: the lined-up watched
     # pair, or σ_min when no watched pair explains it.
-    from dharm.singularity.figures import Thresholds, measures
+    from dharm.singularity.measures import measures
+    from dharm.singularity.thresholds import Thresholds
     from dharm.singularity.watched import alignment
 
     if not np.isfinite(q).all():

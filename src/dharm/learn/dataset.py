@@ -184,7 +184,7 @@ def home(robot, *, seed: int = 0) -> np.ndarray:
     Away from every singular family, so that the solutions found from it (the answers
     the network learns) tend to stay away too. Deterministic for a robot and a seed.
     """
-    from dharm.singularity.figures import measures
+    from dharm.singularity.measures import measures
 
     Q = robot.random_q(1000, seed=seed)
     m = measures(robot, Q)

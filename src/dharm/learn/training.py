@@ -162,7 +162,7 @@ def train(
 def _fit(torch, robot, data, cfg: _Settings) -> LearnedIK:
     from dharm.kernels.mlp import features_batch
     from dharm.learn.torch_kinematics import TorchChain
-    from dharm.singularity.figures import watched_pairs
+    from dharm.singularity.measures import watched_pairs
 
     t0 = time.perf_counter()
     torch.manual_seed(cfg.seed)

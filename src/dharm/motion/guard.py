@@ -54,11 +54,12 @@ from dharm.motion.path import check_positive
 from dharm.motion.step_back import AUTO, STEP_BACK, StepBack, elbow_index, plan_step_back
 from dharm.motion.tracking import DAMPING, TASK_WEIGHTS, check_task_weights, watched_pairs
 from dharm.se3 import as_real_array, check_finite
+from dharm.singularity.thresholds import State
 
 __all__ = ["STATES", "Guard", "GuardStep", "PrintLogger", "StepBack", "print_logger"]
 
-#: State names, indexed by the state code (0, 1, 2).
-STATES = ("normal", "warning", "critical")
+#: The guard's states, indexed by the state code (0, 1, 2); each equals its label.
+STATES = (State.NORMAL, State.WARNING, State.CRITICAL)
 #: Default smallest damping [m] (the normal state's).
 DAMPING_MIN = 1e-3
 #: Default hysteresis: (band below the P thresholds [-], factor above the σ thresholds [-]).
@@ -82,7 +83,8 @@ class GuardStep:
     """What the guard says for one cycle.
 
     qd (n,) joint velocities to command [rad/s, m/s], finite and within the speed limits
-    (read-only); state "normal" | "warning" | "critical"; sigma_min, condition,
+    (read-only); state: a `State`, NORMAL, WARNING or CRITICAL (equal to its label
+    "normal" | "warning" | "critical", as before); sigma_min, condition,
     manipulability, parallel_index: the figures at the predicted configuration;
     gain_scale (n,) factor for each joint's torque-loop gains (1.0, or the guard's
     `gain_scale` for frozen joints); frozen: names of the joints held still; action:
@@ -96,7 +98,7 @@ class GuardStep:
     __repr__ = short_repr
 
     qd: np.ndarray
-    state: str
+    state: State
     sigma_min: float
     condition: float
     manipulability: float
@@ -176,7 +178,7 @@ class Guard:
         joints=None,
     ):
         from dharm.kernels import control
-        from dharm.singularity.figures import Thresholds
+        from dharm.singularity.thresholds import Thresholds
 
         th = Thresholds() if thresholds is None else thresholds
         if not isinstance(th, Thresholds):
@@ -291,8 +293,8 @@ class Guard:
 
     # ------------------------------------------------------------------ state
     @property
-    def state(self) -> str:
-        """The current state: "normal", "warning" or "critical"."""
+    def state(self) -> State:
+        """The current `State`: NORMAL, WARNING or CRITICAL (equal to its label)."""
         return STATES[int(self._io[0])]
 
     @property

@@ -15,7 +15,7 @@ from dharm.errors import InputError
 from dharm.motion.path import Path
 from dharm.motion.screening import ScreenReport, screen, screen_joints
 from dharm.se3 import pose_error
-from dharm.singularity.figures import Thresholds
+from dharm.singularity.thresholds import Thresholds
 
 STRATEGIES = ("nullspace", "offset", "detour")
 #: A candidate whose tool stays this close to the original path [m] keeps the path.
@@ -184,7 +184,7 @@ def replan(
 
 def _nullspace(robot, path, q0, th) -> Candidate:
     from dharm.kernels.nullspace import GRADIENT_GAIN, P_ON, SPEED_SHARE, nullspace_path
-    from dharm.singularity.figures import watched_pairs
+    from dharm.singularity.measures import watched_pairs
 
     q0 = robot.check_q(q0, name="q0")
     pairs = watched_pairs(robot)

@@ -14,19 +14,18 @@ from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.motion.path import Path
 from dharm.se3 import as_real_array, check_finite
-from dharm.singularity.figures import (
+from dharm.singularity.measures import Measures, measures
+from dharm.singularity.thresholds import (
     CRITICAL,
     NORMAL,
+    STATE_NAMES,
+    UNREACHABLE,
     WARNING,
-    Measures,
+    State,
     Thresholds,
-    measures,
     state,
 )
 
-#: State of a sample the IK could not reach (beyond critical).
-UNREACHABLE = 3
-STATE_NAMES = ("normal", "warning", "critical", "unreachable")
 #: The start configuration must put the tool this close to the path's first pose [m, rad].
 START_TOLERANCE = 1e-4
 #: Default rule: more than this fraction of samples at or over the warning threshold fails.
@@ -38,7 +37,7 @@ class ScreenReport:
     """What screening found along a path.
 
     q (N, n) joint solution [rad, m]; measures: the four figures per sample;
-    states (N,) 0 normal / 1 warning / 2 critical / 3 unreachable;
+    states (N,) int64 `State` codes: 0 normal / 1 warning / 2 critical / 3 unreachable;
     first_warning, first_critical: sample indices (-1: none) — first_critical is the
     first critical *or* unreachable sample; lead_samples / lead_seconds: how far the
     first warning comes before it (-1 when there is nothing to lead to);
@@ -95,7 +94,7 @@ class ScreenReport:
             "max_condition": float(np.max(m.condition)),
             "min_manipulability": float(np.min(m.manipulability)),
             "peak_speed_ratio": float(np.max(self.speed_ratio)),
-            "states": {name: int((self.states == i).sum()) for i, name in enumerate(STATE_NAMES)},
+            "states": {s.label: int((self.states == s).sum()) for s in State},
         }
 
 

@@ -41,7 +41,7 @@ from dharm._repr import short_repr
 from dharm.errors import InputError, ShapeError
 from dharm.motion.path import Path, check_positive
 from dharm.se3 import as_real_array, check_finite
-from dharm.singularity.figures import watched_pairs
+from dharm.singularity.measures import watched_pairs
 
 __all__ = [
     "CONTROLLERS",
@@ -440,7 +440,7 @@ def trajectory_from_joints(robot, path: Path, Q, *, controller: str = "joint pla
     distance from each path pose; measures are evaluated at every sample.
     """
     from dharm.se3 import pose_error
-    from dharm.singularity.figures import measures
+    from dharm.singularity.measures import measures
 
     Q = robot.check_q(Q, name="Q")
     if Q.shape != (len(path), robot.n):

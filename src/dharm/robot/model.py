@@ -352,7 +352,7 @@ class Robot:
 
         `joints`: None (the model's watched pairs), ["J4", "J6"], or [["J1", "J3"], …].
         """
-        from dharm.singularity.figures import parallel_index
+        from dharm.singularity.measures import parallel_index
 
         return parallel_index(self, q, joints)
 

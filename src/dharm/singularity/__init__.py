@@ -11,16 +11,10 @@ from dharm.singularity.escapes import (
     nullspace_escape,
 )
 from dharm.singularity.families import SingularFamily, catalog
-from dharm.singularity.figures import (
-    Measures,
-    Thresholds,
-    measures,
-    parallel_index,
-    state,
-    watched_groups,
-)
 from dharm.singularity.grid_map import SingularityMap
+from dharm.singularity.measures import Measures, measures, parallel_index, watched_groups
 from dharm.singularity.scan import scan
+from dharm.singularity.thresholds import State, Thresholds, state
 from dharm.singularity.watched import (
     WatchedAxes,
     WatchedPair,
@@ -35,6 +29,7 @@ __all__ = [
     "NullspaceEscape",
     "SingularFamily",
     "SingularityMap",
+    "State",
     "Thresholds",
     "WatchedAxes",
     "WatchedPair",

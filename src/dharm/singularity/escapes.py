@@ -8,7 +8,7 @@ import numpy as np
 
 from dharm._repr import short_repr
 from dharm.errors import InputError
-from dharm.singularity.figures import Measures, measures, watched_groups
+from dharm.singularity.measures import Measures, measures, watched_groups
 
 MEASURES = ("parallel_index", "sigma_min")
 
@@ -209,7 +209,7 @@ def nullspace_escape(
 ) -> NullspaceEscape:
     """Move a redundant arm through its self-motion until P < target, the tool held fixed."""
     from dharm.kernels.nullspace import nullspace_path
-    from dharm.singularity.figures import watched_pairs
+    from dharm.singularity.measures import watched_pairs
 
     q = robot.check_q(q)
     if robot.n <= 6:

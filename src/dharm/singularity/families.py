@@ -22,9 +22,9 @@ import numpy as np
 
 from dharm.errors import InputError
 from dharm.singularity.angles import degrees_text
-from dharm.singularity.figures import measures
 from dharm.singularity.kinds import Scene, classify
 from dharm.singularity.kinds.geometry import wrist_centre
+from dharm.singularity.measures import measures
 
 #: σ_min below this counts as singular [mixed m/rad, rad/rad].
 SINGULAR = 1e-7

@@ -15,7 +15,7 @@ import numpy as np
 from dharm._repr import short_repr
 from dharm._version import __version__
 from dharm.errors import InputError
-from dharm.singularity.figures import CRITICAL, WARNING, Thresholds, state
+from dharm.singularity.thresholds import CRITICAL, WARNING, Thresholds, state
 
 __all__ = ["FIGURES", "SingularityMap"]
 

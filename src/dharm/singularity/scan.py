@@ -13,8 +13,9 @@ import numpy as np
 
 from dharm.errors import DharmError, InputError
 from dharm.se3 import check_finite
-from dharm.singularity.figures import Thresholds, _k, _pairs, watched_groups
 from dharm.singularity.grid_map import FIGURES, SingularityMap
+from dharm.singularity.measures import _k, _pairs, watched_groups
+from dharm.singularity.thresholds import Thresholds
 
 __all__ = ["DEFAULT_CHUNK", "MAX_POINTS", "SingularityMap", "scan"]
 

@@ -365,7 +365,7 @@ def alignment(robot, q, *, p_min: float = 0.95) -> str:
     its P and the joints between the two (those that line them up); "" when nothing is
     watched or P < `p_min` [-] (default the warning threshold).
     """
-    from dharm.singularity.figures import watched_pairs
+    from dharm.singularity.measures import watched_pairs
 
     pairs = watched_pairs(robot)
     if len(pairs) == 0:

@@ -9,7 +9,7 @@ import numpy as np
 
 from dharm.errors import DharmError, InputError
 from dharm.io.atomic import atomic_path
-from dharm.singularity.figures import Thresholds
+from dharm.singularity.thresholds import Thresholds
 from dharm.viz.arm import ArmArtists, set_equal_limits
 from dharm.viz.geometry import arm_geometry
 from dharm.viz.output import pyplot

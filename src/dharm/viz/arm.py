@@ -12,7 +12,7 @@ from dataclasses import fields
 import numpy as np
 
 from dharm.errors import InputError
-from dharm.singularity.figures import Thresholds
+from dharm.singularity.thresholds import Thresholds
 from dharm.viz.geometry import RISK_COLORS, ArmGeometry, arm_geometry
 
 __all__ = ["ArmArtists", "home", "plot_robot", "plot_sweep", "set_equal_limits"]

@@ -12,7 +12,8 @@ import numpy as np
 
 from dharm.errors import InputError
 from dharm.se3 import inverse
-from dharm.singularity.figures import Thresholds, parallel_index
+from dharm.singularity.measures import parallel_index
+from dharm.singularity.thresholds import Thresholds
 
 __all__ = ["RISK_COLORS", "UNWATCHED", "ArmGeometry", "arm_geometry", "joint_risk"]
 

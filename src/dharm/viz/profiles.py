@@ -19,7 +19,7 @@ def plot_measures(t, m, *, thresholds=None, axes=None, title=""):
     `m` is a Measures with arrays (N,); thresholds draw the 0.95/0.99 lines on P and the
     σ_min warning/critical lines.
     """
-    from dharm.singularity.figures import Thresholds
+    from dharm.singularity.thresholds import Thresholds
 
     th = thresholds or Thresholds()
     if axes is None:

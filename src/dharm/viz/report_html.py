@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dharm.singularity.figures import state
+from dharm.singularity.thresholds import state
 from dharm.viz.arm_plotly import MAX_FRAMES, arm_figure, even_indices
 from dharm.viz.html_page import figure_div, page
 

@@ -1,0 +1,194 @@
+"""How close a configuration is to a singularity: σ_min, condition, manipulability, P.
+
+All four figures come from the world-frame Jacobian (linear rows [m/rad], angular rows
+[rad/rad]) and the joint axes in the base frame, computed in compiled code
+(`dharm.kernels.measures`). `dharm.singularity.thresholds` turns them into a
+`State` per configuration.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+
+from dharm._repr import short_repr
+from dharm.errors import InputError
+from dharm.kernels import PARALLEL_FROM
+from dharm.se3 import check_finite
+from dharm.singularity.thresholds import State, Thresholds
+
+__all__ = [
+    "Measures",
+    "measures",
+    "parallel_index",
+    "watched_groups",
+    "watched_pairs",
+]
+
+
+_kernels: ModuleType | None = None
+
+
+def _k() -> ModuleType:
+    # numba loads on the first measure, not at ``import dharm``.
+    global _kernels
+    if _kernels is None:
+        from dharm.kernels import measures as kernels
+
+        _kernels = kernels
+    return _kernels
+
+
+@dataclass(frozen=True)
+class Measures:
+    """Singularity figures of one configuration (floats) or a stack (arrays of shape (...)).
+
+    sigma_min, sigma_max: smallest and largest singular value of the 6×n world Jacobian
+        (of its min(6, n) singular values) [mixed: m/rad on the linear rows, rad/rad on
+        the angular ones]. σ_min = 0 at a singularity.
+    condition: σ_max / σ_min [-]; +inf when σ_min ≤ 1e-12 · σ_max (never NaN).
+    manipulability: Yoshikawa's √det(J Jᵀ) for n ≥ 6, √det(Jᵀ J) for n < 6 (where
+        det(J Jᵀ) is always 0); both are the product of the singular values [mixed].
+    parallel_index: P, the largest |cos| of the angle between two watched joint axes in
+        the world frame [-], in [0, 1]; 1 when two watched axes are parallel, 0 when the
+        model watches no axes (`robot.watched` empty: no pair of its axes can line up
+        at a cost, see `dharm.singularity.watched_axes`).
+    """
+
+    __repr__ = short_repr
+
+    sigma_min: np.ndarray | float
+    sigma_max: np.ndarray | float
+    condition: np.ndarray | float
+    manipulability: np.ndarray | float
+    parallel_index: np.ndarray | float
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        """Leading shape: () for one configuration, (...) for a stack."""
+        return np.shape(self.sigma_min)
+
+    def state(self, thresholds: Thresholds | None = None) -> State | np.ndarray:
+        """Return `dharm.singularity.thresholds.state(self, thresholds)` (a `State` or codes)."""
+        from dharm.singularity.thresholds import state
+
+        return state(self, thresholds)
+
+
+def watched_groups(robot, joints=None) -> tuple[tuple[str, ...], ...]:
+    """Return the groups of joint names whose axes the parallel index watches.
+
+    `joints` is None (the model's `robot.watched`), one group of names such as
+    ``["J4", "J6"]``, or a list of groups such as ``[["J1", "J3"], ["J5", "J7"]]``; a
+    group is a pair or more (every two of its axes are compared). Raises InputError
+    naming an unknown joint and the valid names, and for an empty list (it would watch
+    nothing, and P would read 0 whatever the arm does).
+    """
+    if joints is None:
+        return tuple(tuple(g) for g in robot.watched)
+    expected = "a list of joint names such as ['J4', 'J6'] or a list of such lists"
+    if isinstance(joints, str) or not isinstance(joints, (Sequence, np.ndarray)):
+        raise InputError(f"joints: expected {expected}, got {joints!r}")
+    items = list(joints)
+    if not items:
+        raise InputError(
+            f"joints: expected at least one group of ≥ 2 joint names such as "
+            f"{list(robot.joint_names[:2])}, got an empty list (P of no axes would be 0)"
+        )
+    if all(isinstance(j, str) for j in items):
+        groups = [items]
+    elif all(not isinstance(g, str) and isinstance(g, (Sequence, np.ndarray)) for g in items):
+        groups = [list(g) for g in items]
+    else:
+        raise InputError(f"joints: expected {expected}, got {joints!r}")
+    out = []
+    for group in groups:
+        for j in group:
+            if not isinstance(j, str) or j not in robot.joint_names:
+                raise InputError(
+                    f"joints: expected names from {list(robot.joint_names)} of {robot.name}, "
+                    f"got {j!r}"
+                )
+        if len(group) < 2 or len(set(group)) != len(group):
+            raise InputError(f"joints: expected a group of ≥ 2 distinct joint names, got {group}")
+        out.append(tuple(group))
+    return tuple(out)
+
+
+_default_pairs: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def watched_pairs(robot, joints=None) -> np.ndarray:
+    """Return the watched joint pairs as 0-based indices (m, 2) int64 (see `watched_groups`)."""
+    # The model's own pairs are looked up once per robot (robots are immutable): a
+    # control loop calling measures at 1 kHz should not re-parse names every cycle.
+    if joints is not None:
+        return _pairs(robot, watched_groups(robot, joints))
+    pairs = _default_pairs.get(robot)
+    if pairs is None:
+        pairs = _pairs(robot, watched_groups(robot, None))
+        _default_pairs[robot] = pairs
+    return pairs
+
+
+def _pairs(robot, groups) -> np.ndarray:
+    # Every two joints of every group, as 0-based indices (m, 2).
+    idx = [
+        (robot.joint_names.index(g[a]), robot.joint_names.index(g[b]))
+        for g in groups
+        for a in range(len(g))
+        for b in range(a + 1, len(g))
+    ]
+    return np.array(idx, dtype=np.int64).reshape(-1, 2)
+
+
+def measures(robot, q, *, joints=None) -> Measures:
+    """Return σ_min, σ_max, condition, manipulability and P for q (n,) or (..., n).
+
+    q in [rad] for revolute and [m] for prismatic joints. `joints` picks the axes P
+    watches (see `watched_groups`; default the model's). Raises ShapeError for a q of
+    the wrong shape and InputError for a NaN or infinite entry.
+
+    Returns: a `Measures` of floats for q (n,), of arrays (...) for q (..., n).
+    """
+    pairs = watched_pairs(robot, joints)
+    a = robot.check_q(q)
+    k = _k()
+    if a.ndim == 1:
+        out, ok = k.measures(robot.F, robot.joint_codes, a, pairs)
+        if not ok:
+            check_finite(a, name="q")
+        return Measures(*out.tolist())
+    check_finite(a, name="q")
+    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
+    kernel = k.measures_batch if len(flat) >= PARALLEL_FROM else k.measures_batch_serial
+    out = kernel(robot.F, robot.joint_codes, flat, pairs).reshape((5,) + a.shape[:-1])
+    return Measures(*out)
+
+
+def parallel_index(robot, q, joints=None):
+    """Return P, the largest |cos| between two watched joint axes in the world frame [-].
+
+    q (n,) or (..., n) [rad, m]. `joints` as in `watched_groups`: None for the model's
+    pairs (``robot.watched``), ``["J4", "J6"]`` for one group, ``[["J1", "J3"], ["J5",
+    "J7"]]`` for several. P is 0 when nothing is watched (an arm none of whose axis pairs
+    can line up at a cost; `watched_axes(robot).note` says so).
+
+    Returns: a float for q (n,), an array (...) for q (..., n).
+    """
+    pairs = watched_pairs(robot, joints)
+    a = robot.check_q(q)
+    k = _k()
+    if a.ndim == 1:
+        value, ok = k.parallel_index(robot.F, robot.joint_codes, a, pairs)
+        if not ok:
+            check_finite(a, name="q")
+        return float(value)
+    check_finite(a, name="q")
+    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
+    kernel = k.parallel_index_batch if len(flat) >= PARALLEL_FROM else k.parallel_index_batch_serial
+    return kernel(robot.F, robot.joint_codes, flat, pairs).reshape(a.shape[:-1])
