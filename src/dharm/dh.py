@@ -35,7 +35,8 @@ class Convention(str, Enum):
             ) from None
 
 
-def _rz(t):
+def rz(t):
+    """Return Rz(t) (..., 4, 4) for angles t (...) [rad]."""
     c, s = np.cos(t), np.sin(t)
     T = np.zeros(np.shape(t) + (4, 4))
     T[..., 0, 0] = c
@@ -59,7 +60,8 @@ def _rx(t):
     return T
 
 
-def _translation(x, y, z):
+def translation(x, y, z):
+    """Return the translations (..., 4, 4) by x, y, z (broadcast) [m]."""
     shape = np.broadcast_shapes(np.shape(x), np.shape(y), np.shape(z))
     T = np.zeros(shape + (4, 4))
     T[..., 0, 0] = T[..., 1, 1] = T[..., 2, 2] = T[..., 3, 3] = 1.0
@@ -79,8 +81,8 @@ def dh_transform(theta, d, a, alpha, *, convention="standard") -> np.ndarray:
     theta, d, a, alpha = (np.asarray(v, dtype=np.float64) for v in (theta, d, a, alpha))
     zero = np.zeros(np.broadcast_shapes(theta.shape, d.shape, a.shape, alpha.shape))
     if conv is Convention.STANDARD:
-        return _rz(theta + zero) @ _translation(a + zero, 0.0, d + zero) @ _rx(alpha + zero)
-    return _rx(alpha + zero) @ _translation(a + zero, 0.0, d + zero) @ _rz(theta + zero)
+        return rz(theta + zero) @ translation(a + zero, 0.0, d + zero) @ _rx(alpha + zero)
+    return _rx(alpha + zero) @ translation(a + zero, 0.0, d + zero) @ rz(theta + zero)
 
 
 def compile_dh(table, convention, types, directions, base, tool) -> np.ndarray:
@@ -118,3 +120,8 @@ def flip_directions(F: np.ndarray, directions) -> np.ndarray:
             F[i] = F[i] @ _RX_PI
             F[i + 1] = _RX_PI @ F[i + 1]
     return F
+
+
+#: Former private names, still read by `dharm.robot.links`.
+_rz = rz
+_translation = translation

@@ -26,12 +26,12 @@ from dharm.motion.path import (
     COINCIDENT,
     SERVO_PERIOD,
     Path,
-    _assemble,
-    _timed,
+    assemble_path,
     check_positive,
     peak_rate,
     rotation_between,
     slerp,
+    timed_samples,
 )
 from dharm.se3 import check_pose
 
@@ -101,7 +101,7 @@ def waypoints(
     vel = L / D  # linear speed along each segment in nominal time [m/s]
     U = np.concatenate([[0.0], np.cumsum(D)])
 
-    t, s, sdot = _timed(peak * U[-1], dt, timing)
+    t, s, sdot = timed_samples(peak * U[-1], dt, timing)
     u, udot = U[-1] * s, U[-1] * sdot
     i = np.clip(np.searchsorted(U, u, side="right") - 1, 0, len(D) - 1)
     lam = np.clip((u - U[i]) / D[i], 0.0, 1.0)
@@ -128,7 +128,7 @@ def waypoints(
             rot[zone], drot[zone] = _spherical_bezier(R_a[0], R[k], R_c[0], sig, 0.5 / tau)
     pos[0], pos[-1] = p[0], p[-1]
     rot[0], rot[-1] = R[0], R[-1]
-    return _assemble(t, pos, rot, udot[:, None] * dpos, udot[:, None] * drot, dt)
+    return assemble_path(t, pos, rot, udot[:, None] * dpos, udot[:, None] * drot, dt)
 
 
 def _hat(v: np.ndarray) -> np.ndarray:

@@ -146,8 +146,11 @@ def _check_timing(duration, dt) -> int:
     return int(round(duration / dt)) + 1
 
 
-def _timed(duration, dt, timing) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    # (t, s, ds/dt): samples and the path parameter s ∈ [0, 1] with its rate [1/s].
+def timed_samples(duration, dt, timing) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Return (t [s], s, ds/dt [1/s]): the sample times and the path parameter s ∈ [0, 1].
+
+    Raises InputError for a duration or period that is not positive, or an unknown timing.
+    """
     peak_rate(timing)
     N = _check_timing(duration, dt)
     t = np.arange(N) * float(dt)
@@ -191,7 +194,8 @@ def slerp(R_a, phi, s, sdot) -> tuple[np.ndarray, np.ndarray]:
     return R, w
 
 
-def _assemble(t, p, R, v, w, dt) -> Path:
+def assemble_path(t, p, R, v, w, dt) -> Path:
+    """Return the Path of positions p (N, 3) [m], rotations R (N, 3, 3) and twists v, w (N, 3)."""
     poses = np.zeros((len(t), 4, 4))
     poses[:, :3, :3] = R
     poses[:, :3, 3] = p
@@ -207,10 +211,10 @@ def line(
     duration [s], dt the servo period [s]; `timing` is a law of `timing_law`.
     """
     A, B = _pose_pair(T_start, T_end)
-    t, s, sdot = _timed(duration, dt, timing)
+    t, s, sdot = timed_samples(duration, dt, timing)
     dp = B[:3, 3] - A[:3, 3]
     R, w = slerp(A[:3, :3], rotation_between(A[:3, :3], B[:3, :3]), s, sdot)
-    return _assemble(t, A[:3, 3] + s[:, None] * dp, R, sdot[:, None] * dp, w, dt)
+    return assemble_path(t, A[:3, 3] + s[:, None] * dp, R, sdot[:, None] * dp, w, dt)
 
 
 @dataclass(frozen=True)
@@ -302,14 +306,14 @@ def arc(
     """
     A, B = _pose_pair(T_start, T_end)
     c = circle_through(A[:3, 3], p_via, B[:3, 3])
-    t, s, sdot = _timed(duration, dt, timing)
+    t, s, sdot = timed_samples(duration, dt, timing)
     theta = s * c.angle
     p = c.point(theta)
     p[0], p[-1] = A[:3, 3], B[:3, 3]  # exact ends; the circle passes them to rounding
     tangent = -np.sin(theta)[:, None] * c.u1 + np.cos(theta)[:, None] * c.u2
     v = (c.radius * c.angle * sdot)[:, None] * tangent
     R, w = slerp(A[:3, :3], rotation_between(A[:3, :3], B[:3, :3]), s, sdot)
-    return _assemble(t, p, R, v, w, dt)
+    return assemble_path(t, p, R, v, w, dt)
 
 
 def concatenate(*paths: Path) -> Path:

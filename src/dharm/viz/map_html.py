@@ -94,11 +94,11 @@ def _figure(smap):
 
 def map_html(smap) -> str:
     """Return a self-contained HTML page of `smap` (1–3 scanned joints): its state regions."""
-    from dharm.viz.maps import _held
+    from dharm.viz.maps import held_text
 
     fig = _figure(smap)
     crit, warn = smap.critical_region(), smap.warning_region()
-    held = _held(smap, {})
+    held = held_text(smap, {})
     fig.update_layout(template="plotly_white", height=680, margin={"t": 50},
                       title=f"{smap.robot}: critical and warning regions over "
                             f"{', '.join(smap.joints)}")  # fmt: skip

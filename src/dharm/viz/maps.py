@@ -31,7 +31,7 @@ def _threshold_levels(smap, measure) -> list[float]:
     return []
 
 
-def _held(smap, values: dict) -> str:
+def held_text(smap, values: dict) -> str:
     """'J6 = 1.1 rad; fixed [rad, m]: J1 = 0, …': the joints a picture holds, with units."""
     units = dict(zip(smap.joints, smap.units, strict=True))
     sliced = [f"{name} = {values[name]:.3g} {units[name]}" for name in values]
@@ -122,7 +122,7 @@ def plot_slices(
             ax.set_yscale("log")
         ax.set_xlabel(f"{joints[0]} [{units[joints[0]]}]")
         ax.set_ylabel(label)
-        ax.set_title(f"{smap.robot}: {label} over {joints[0]}\n{_held(smap, {})}", fontsize=9)
+        ax.set_title(f"{smap.robot}: {label} over {joints[0]}\n{held_text(smap, {})}", fontsize=9)
         _whole_slice(ax, smap, critical, {})
         return ax
 
@@ -194,7 +194,7 @@ def plot_slices(
         held = {j: axes_by[j][index[j]] for j in rest}
         if k is not None:
             held[along] = axes_by[along][k]
-        a.set_title(f"{smap.robot}: {label}\n{_held(smap, held)}", fontsize=8)
+        a.set_title(f"{smap.robot}: {label}\n{held_text(smap, held)}", fontsize=8)
         _whole_slice(a, smap, crit, held)
         if colorbar:
             a.figure.colorbar(mesh, ax=a, label=label)
@@ -205,7 +205,7 @@ def _whole_slice(ax, smap, critical, held: dict) -> None:
     # A slice that is critical everywhere says nothing about the scanned joints: say so.
     if critical.size == 0 or not critical.all():
         return
-    where = _held(smap, held)
+    where = held_text(smap, held)
     ax.text(0.5, 0.5, "whole slice critical:\nthe fixed joints make\nthe arm singular here",
             transform=ax.transAxes, ha="center", va="center", fontsize=9, color="#d7263d",
             bbox={"facecolor": "white", "alpha": 0.85, "edgecolor": "#d7263d"})  # fmt: skip
