@@ -14,7 +14,7 @@ import numpy as np
 from dharm.errors import DharmError, InputError
 from dharm.se3 import check_finite
 from dharm.singularity.grid_map import FIGURES, SingularityMap
-from dharm.singularity.measures import _k, _pairs, watched_groups
+from dharm.singularity.measures import watched_groups, watched_pairs
 from dharm.singularity.thresholds import Thresholds
 
 __all__ = ["DEFAULT_CHUNK", "MAX_POINTS", "SingularityMap", "scan"]
@@ -85,7 +85,7 @@ def scan(
     check_finite(q0, name="fixed")
     q0 = np.array(q0)
     groups = watched_groups(robot, joints)
-    pairs = _pairs(robot, groups)
+    pairs = watched_pairs(robot, joints)
 
     idx = np.array([robot.joint_names.index(j) for j in names], dtype=np.int64)
     grid = np.zeros((len(axes), int(sizes.max())))
@@ -129,8 +129,10 @@ def scan(
 
 def _scan_chunk(F, types, pairs, q0, idx, grid, sizes, start, count) -> np.ndarray:
     # One compiled call over grid points start..start+count-1; (5, count) figures.
+    from dharm.kernels import measures as kernels  # numba loads on the first scan
+
     part = np.empty((5, count))
-    _k().measures_grid(F, types, pairs, q0, idx, grid, sizes, start, count, part)
+    kernels.measures_grid(F, types, pairs, q0, idx, grid, sizes, start, count, part)
     return part
 
 
