@@ -45,7 +45,10 @@ Segments (one mapping per row; `type` is required):
 
 Thresholds are in SI whatever the units (P is unitless; σ_min in m/rad and rad/rad), and
 keys left out take the defaults of `dharm.singularity.Thresholds`. A path that leaves the
-workspace is not an error here: screening finds it. The tolerances and `accept` feed the
+workspace is not an error here: screening finds it, except what a wrong length unit
+gives (`dharm.app.task_scale`), refused as the file is read: a tool longer than twice
+the arm's reach, a target or via point beyond the reach, or, in mm, a path that moves
+less than 1 mm with every length below 1. The tolerances and `accept` feed the
 verdict (`dharm.app.judge`): `accept.critical_seconds` [s] is how long the executed
 trajectory may spend in the critical zone, `accept.findings: true` lets a model with
 `Robot.check` findings pass (the report says so).
@@ -63,6 +66,7 @@ import numpy as np
 
 from dharm.app.judge import Accept, Tolerances
 from dharm.app.task_path import read_path
+from dharm.app.task_scale import check_tool, check_travel, reach_check
 from dharm.errors import DharmError, TaskFileError
 from dharm.io.fields import (
     Where,
@@ -221,15 +225,19 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
     robot = _robot(data["robot"], at, base_dir, links)
     if "joint_names" in data:
         robot = _renamed(robot, data["joint_names"], at)
+    arm_reach, unit = robot.reach, data["units"]["length"]
     if "tool" in data:
         robot = with_tool(robot, read_transform(data["tool"], at, "tool", length, angle))
+        check_tool(robot, arm_reach, at, unit)
     q_start = _start(data["start"], robot, at, length, angle, data["units"])
     dt = read_number(data.get("servo_period", SERVO_PERIOD), at, "servo_period")
     if dt <= 0:
         raise at.error("servo_period", f"expected a positive period [s], got {dt!r}")
     timing = read_choice(data.get("timing", "minjerk"), tuple(PEAK_RATE), at, "timing")
     names = (data["units"]["length"], data["units"]["angle"])
-    path = read_path(data["path"], robot.fk(q_start), at, length, angle, dt, timing, names)
+    check = reach_check(robot, at, unit)
+    path = read_path(data["path"], robot.fk(q_start), at, length, angle, dt, timing, names, check)
+    check_travel(path, data["path"], robot, at, unit)
     thresholds = _thresholds(data.get("thresholds"), at)
     return Task(
         name=text["name"] or (pathlib.Path(str(where)).stem if where else "task"),

@@ -25,19 +25,23 @@ _SEGMENT_KEYS = ("type", "name", "to", "by", "via", "speed", "angular_speed", "d
 _STILL = 1e-12
 
 
-def read_path(rows, T_start, at: Where, length, angle, dt, timing, units) -> Path:
-    """Return the timed path of segment rows starting at T_start (4, 4); SI factors given."""
+def read_path(rows, T_start, at: Where, length, angle, dt, timing, units, check=None) -> Path:
+    """Return the timed path of segment rows starting at T_start (4, 4); SI factors given.
+
+    `check(field, T_to, via)`, if given, sees each segment's target and via point [m]
+    before the segment's samples are made (`dharm.app.task_scale.reach_check`).
+    """
     if not isinstance(rows, list) or not rows:
         raise at.error("path", f"expected a non-empty list of segments, got {shown(rows)}")
     pieces, T = [], T_start
     for i, row in enumerate(rows):
-        piece = _segment(row, i, T, at, length, angle, dt, timing, units)
+        piece = _segment(row, i, T, at, length, angle, dt, timing, units, check)
         pieces.append(piece)
         T = piece.poses[-1]
     return concatenate(*pieces)
 
 
-def _segment(row, i, T_from, at: Where, length, angle, dt, default_timing, units) -> Path:
+def _segment(row, i, T_from, at: Where, length, angle, dt, default_timing, units, check) -> Path:
     label = f"path row {i + 1}"
     if isinstance(row, dict) and isinstance(row.get("name"), str):
         label += f" ({row['name']})"
@@ -79,6 +83,8 @@ def _segment(row, i, T_from, at: Where, length, angle, dt, default_timing, units
             raise at.error(f"{label}, via", str(exc)) from None
     else:
         distance = float(np.linalg.norm(T_to[:3, 3] - T_from[:3, 3]))
+    if check is not None:
+        check(f"{label}, {key}", T_to, via)
     turn = float(np.linalg.norm(rotation_between(T_from[:3, :3], T_to[:3, :3])))
     duration = _duration(row, label, at, distance, turn, length, angle, timing, units)
     try:
