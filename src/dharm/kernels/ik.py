@@ -17,6 +17,9 @@ from numba import prange
 
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _fk_into, _jacobian_into
+from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
+from dharm.kernels.linalg import masked_errors as _masked_errors
+from dharm.kernels.linalg import pose_residual
 
 TWO_PI = 2.0 * np.pi
 LAMBDA_MIN = 1e-10
@@ -55,70 +58,6 @@ def _pose_jacobian(F, types, q, A_out, J):
             A_out[r, c] = A[4 * r + c]
 
 
-@njit(cache=True, reads=("T", "A"))
-def pose_residual(T, A, e):
-    """Write e = [p* − p; log(R* Rᵀ)] (6,) and return (|Δp| [m], rotation angle [rad]).
-
-    T (4, 4) is the target, A (≥ 3, 4) the pose reached (rows 0-2 are read).
-    """
-    e[0] = T[0, 3] - A[0, 3]
-    e[1] = T[1, 3] - A[1, 3]
-    e[2] = T[2, 3] - A[2, 3]
-    # D = R* Rᵀ
-    d00 = T[0, 0] * A[0, 0] + T[0, 1] * A[0, 1] + T[0, 2] * A[0, 2]
-    d01 = T[0, 0] * A[1, 0] + T[0, 1] * A[1, 1] + T[0, 2] * A[1, 2]
-    d02 = T[0, 0] * A[2, 0] + T[0, 1] * A[2, 1] + T[0, 2] * A[2, 2]
-    d10 = T[1, 0] * A[0, 0] + T[1, 1] * A[0, 1] + T[1, 2] * A[0, 2]
-    d11 = T[1, 0] * A[1, 0] + T[1, 1] * A[1, 1] + T[1, 2] * A[1, 2]
-    d12 = T[1, 0] * A[2, 0] + T[1, 1] * A[2, 1] + T[1, 2] * A[2, 2]
-    d20 = T[2, 0] * A[0, 0] + T[2, 1] * A[0, 1] + T[2, 2] * A[0, 2]
-    d21 = T[2, 0] * A[1, 0] + T[2, 1] * A[1, 1] + T[2, 2] * A[1, 2]
-    d22 = T[2, 0] * A[2, 0] + T[2, 1] * A[2, 1] + T[2, 2] * A[2, 2]
-    sx = d21 - d12
-    sy = d02 - d20
-    sz = d10 - d01
-    s = 0.5 * np.sqrt(sx * sx + sy * sy + sz * sz)
-    c = 0.5 * (d00 + d11 + d22 - 1.0)
-    angle = np.arctan2(s, c)
-    if s > 1e-8 or c > 0.0:
-        # θ / sin θ, with its limit 1 at θ = 0.
-        k = 0.5 * angle / s if s > 1e-300 else 0.5
-        e[3] = k * sx
-        e[4] = k * sy
-        e[5] = k * sz
-    else:
-        # θ near π: the axis from the diagonal of (D + I) / 2 = a aᵀ.
-        ax = np.sqrt(max(0.0, 0.5 * (d00 + 1.0)))
-        ay = np.sqrt(max(0.0, 0.5 * (d11 + 1.0)))
-        az = np.sqrt(max(0.0, 0.5 * (d22 + 1.0)))
-        if ax >= ay and ax >= az:
-            ay = np.copysign(ay, d01 + d10)
-            az = np.copysign(az, d02 + d20)
-        elif ay >= az:
-            ax = np.copysign(ax, d01 + d10)
-            az = np.copysign(az, d12 + d21)
-        else:
-            ax = np.copysign(ax, d02 + d20)
-            ay = np.copysign(ay, d12 + d21)
-        e[3] = angle * ax
-        e[4] = angle * ay
-        e[5] = angle * az
-    return np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), angle
-
-
-@njit(cache=True, inline="always")
-def _masked_errors(e, w):
-    # Position and rotation error over the axes the weights keep (the success test).
-    pe = 0.0
-    re = 0.0
-    for r in range(3):
-        if w[r] > 0.0:
-            pe += e[r] * e[r]
-        if w[3 + r] > 0.0:
-            re += e[3 + r] * e[3 + r]
-    return np.sqrt(pe), np.sqrt(re)
-
-
 @njit(cache=True, inline="always")
 def _limit(q, lo, hi, revolute):
     if q >= lo and q <= hi:
@@ -130,35 +69,6 @@ def _limit(q, lo, hi, revolute):
         if w >= lo and w <= hi:
             return w
     return min(max(q, lo), hi)
-
-
-@njit(cache=True, inline="always")
-def _cholesky_solve(H, g, n, dq):
-    # Solve H dq = g for symmetric positive definite H (n x n) in place; False if not SPD.
-    for j in range(n):
-        s = H[j, j]
-        for k in range(j):
-            s -= H[j, k] * H[j, k]
-        if s <= 0.0 or not np.isfinite(s):
-            return False
-        d = np.sqrt(s)
-        H[j, j] = d
-        for i in range(j + 1, n):
-            t = H[i, j]
-            for k in range(j):
-                t -= H[i, k] * H[j, k]
-            H[i, j] = t / d
-    for i in range(n):
-        t = g[i]
-        for k in range(i):
-            t -= H[i, k] * dq[k]
-        dq[i] = t / H[i, i]
-    for i in range(n - 1, -1, -1):
-        t = dq[i]
-        for k in range(i + 1, n):
-            t -= H[k, i] * dq[k]
-        dq[i] = t / H[i, i]
-    return True
 
 
 @njit(cache=True, reads=("F", "types", "T", "qlim", "w"))

@@ -10,13 +10,9 @@ Per configuration the kernels return five figures, in this row order (`ROWS`):
                            √det(Jᵀ J) for n < 6 (where det(J Jᵀ) is always 0)
     parallel_index         max |z_i · z_j| over the watched pairs (0 when none), clipped to 1
 
-Singular values come from a one-sided (Hestenes) Jacobi SVD: it orthogonalises the
-min(6, n) rows or columns of J by plane rotations, and the singular values are the
-final norms. It is accurate to a few ulps of sigma_max even for tiny singular values,
-which the square root of a Gram-matrix eigenvalue is not. `LANES` configurations are
-rotated in lockstep (element-wise over the last axis) so that the long dependency
-chain of each rotation (divisions, square roots) overlaps across configurations and
-the compiler can use SIMD; a lone configuration runs the same rotations in scalar code.
+Singular values come from the one Jacobi SVD (`dharm.kernels.linalg.jacobi`) of the
+min(6, n) rows or columns of J. Batches rotate `LANES` configurations in lockstep
+(`linalg.jacobi_lanes`); a lone configuration runs the same rotations in scalar code.
 
 Watched pairs are an (m, 2) int64 array of 0-based joint indices. Single forms return
 ``ok = False`` for non-finite q, like `dharm.kernels.chain`.
@@ -29,6 +25,7 @@ from numba import prange
 
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _axes_into, _jacobian_into, finite
+from dharm.kernels.linalg import jacobi, jacobi_lanes
 
 #: Row order of the (5, N) arrays the kernels return.
 ROWS = ("sigma_min", "sigma_max", "condition", "manipulability", "parallel_index")
@@ -40,16 +37,6 @@ LANES = 32
 #: sigma_min at or below this fraction of sigma_max counts as exactly singular.
 SINGULAR_RATIO = 1e-12
 
-# Stop sweeping once a whole sweep met no pair whose cosine exceeded this: Jacobi
-# converges quadratically, so the sweep just done left cosines of about its square.
-_STOP_COS = 1e-8
-# Pairs whose cosine is below this are already orthogonal to rounding: not rotated.
-_SKIP_COS2 = 1e-30
-# A vector shorter than this fraction of ‖J‖_F is rounding noise: rotating it against a
-# long one never settles its direction, and leaving it moves no singular value by more
-# than that fraction of ‖J‖_F.
-_FLOOR2 = 1e-30
-_MAX_SWEEPS = 40
 # Configurations per prange task: amortises the scratch arrays each task allocates.
 _TASK = 16 * LANES
 
@@ -86,25 +73,6 @@ def _pair_index(J, types, pairs):
 
 
 @njit(cache=True, inline="always")
-def _rotation(a, b, g, floor2):
-    # Plane rotation (t, c, s) that makes vectors of squared norms a, b and inner
-    # product g orthogonal, and whether the pair was still far from orthogonal (busy).
-    gg = g * g
-    ab = a * b
-    small = min(a, b) <= floor2
-    busy = gg > _STOP_COS * _STOP_COS * ab and not small
-    if gg <= _SKIP_COS2 * ab or small or g == 0.0:
-        return 0.0, 1.0, 0.0, busy
-    # The smaller of the two angles that zero g (|t| <= 1), for stability.
-    zeta = (b - a) / (2.0 * g)
-    t = 1.0 / (abs(zeta) + np.sqrt(1.0 + zeta * zeta))
-    if zeta < 0.0:
-        t = -t
-    c = 1.0 / np.sqrt(1.0 + t * t)
-    return t, c, c * t, busy
-
-
-@njit(cache=True, inline="always")
 def _finish(lo, hi, prod, out, col):
     out[0, col] = lo
     out[1, col] = hi
@@ -115,52 +83,13 @@ def _finish(lo, hi, prod, out, col):
 @njit(cache=True)
 def _jacobi_one(W, p, L, out):
     """Write measures 0-3 of the p vectors W[:, :L] (overwritten) into out[:, 0]."""
-    norm2 = np.empty(p)
-    floor2 = 0.0
-    for i in range(p):
-        a = 0.0
-        for k in range(L):
-            a += W[i, k] * W[i, k]
-        norm2[i] = a
-        floor2 += a
-    floor2 *= _FLOOR2
-    for _sweep in range(_MAX_SWEEPS):
-        busy = False
-        for i in range(p - 1):
-            for j in range(i + 1, p):
-                g = 0.0
-                for k in range(L):
-                    g += W[i, k] * W[j, k]
-                t, c, s, b = _rotation(norm2[i], norm2[j], g, floor2)
-                busy |= b
-                if t == 0.0:
-                    continue
-                # New norms summed from the rotated vectors: the cheap update a - t·g
-                # cancels for a short vector, and a wrong norm stops the sweeps early.
-                ai = 0.0
-                aj = 0.0
-                for k in range(L):
-                    x = W[i, k]
-                    y = W[j, k]
-                    xi = c * x - s * y
-                    yj = s * x + c * y
-                    W[i, k] = xi
-                    W[j, k] = yj
-                    ai += xi * xi
-                    aj += yj * yj
-                norm2[i] = ai
-                norm2[j] = aj
-        if not busy:
-            break
-    # Final norms recomputed from the vectors, not the running updates.
+    sig2 = np.empty(p)
+    jacobi(W, p, L, sig2, W, False)
     lo = np.inf
     hi = 0.0
     prod = 1.0
     for i in range(p):
-        a = 0.0
-        for k in range(L):
-            a += W[i, k] * W[i, k]
-        sv = np.sqrt(a)
+        sv = np.sqrt(sig2[i])
         lo = min(lo, sv)
         hi = max(hi, sv)
         prod *= sv
@@ -171,71 +100,19 @@ def _jacobi_one(W, p, L, out):
 def _jacobi_lanes(W, p, L, norm2, out):
     """Write measures 0-3 of each lane of W (p, L, K) (overwritten) into out[:, lane].
 
-    The same rotations as `_jacobi_one`, applied to K configurations in lockstep: every
-    loop over `lane` is element-wise, so the compiler vectorises it and the divisions
-    and square roots of different configurations overlap. norm2 (p, K) is scratch.
+    norm2 (p, K) is scratch.
     """
-    K = W.shape[2]
-    floor2 = np.zeros(K)
-    for i in range(p):
-        for lane in range(K):
-            norm2[i, lane] = 0.0
-        for k in range(L):
-            for lane in range(K):
-                norm2[i, lane] += W[i, k, lane] * W[i, k, lane]
-        for lane in range(K):
-            floor2[lane] += norm2[i, lane]
-    for lane in range(K):
-        floor2[lane] *= _FLOOR2
-    g = np.empty(K)
-    c = np.empty(K)
-    s = np.empty(K)
-    for _sweep in range(_MAX_SWEEPS):
-        busy = False
-        for i in range(p - 1):
-            for j in range(i + 1, p):
-                for lane in range(K):
-                    g[lane] = 0.0
-                for k in range(L):
-                    for lane in range(K):
-                        g[lane] += W[i, k, lane] * W[j, k, lane]
-                for lane in range(K):
-                    _t, c[lane], s[lane], b = _rotation(
-                        norm2[i, lane], norm2[j, lane], g[lane], floor2[lane]
-                    )
-                    busy |= b
-                for lane in range(K):
-                    norm2[i, lane] = 0.0
-                    norm2[j, lane] = 0.0
-                for k in range(L):
-                    for lane in range(K):
-                        x = W[i, k, lane]
-                        y = W[j, k, lane]
-                        xi = c[lane] * x - s[lane] * y
-                        yj = s[lane] * x + c[lane] * y
-                        W[i, k, lane] = xi
-                        W[j, k, lane] = yj
-                        norm2[i, lane] += xi * xi
-                        norm2[j, lane] += yj * yj
-        if not busy:
-            break
-    # Final norms recomputed from the vectors, not the running updates.
-    lo = np.full(K, np.inf)
-    hi = np.zeros(K)
-    prod = np.ones(K)
-    for i in range(p):
-        for lane in range(K):
-            g[lane] = 0.0
-        for k in range(L):
-            for lane in range(K):
-                g[lane] += W[i, k, lane] * W[i, k, lane]
-        for lane in range(K):
-            sv = np.sqrt(g[lane])
-            lo[lane] = min(lo[lane], sv)
-            hi[lane] = max(hi[lane], sv)
-            prod[lane] *= sv
-    for lane in range(K):
-        _finish(lo[lane], hi[lane], prod[lane], out, lane)
+    jacobi_lanes(W, p, L, norm2)
+    for lane in range(W.shape[2]):
+        lo = np.inf
+        hi = 0.0
+        prod = 1.0
+        for i in range(p):
+            sv = np.sqrt(norm2[i, lane])
+            lo = min(lo, sv)
+            hi = max(hi, sv)
+            prod *= sv
+        _finish(lo, hi, prod, out, lane)
 
 
 @njit(cache=True)

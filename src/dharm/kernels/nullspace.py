@@ -35,7 +35,8 @@ import numpy as np
 
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
-from dharm.kernels.ik import N_STATS, _cholesky_solve, _solve_verified
+from dharm.kernels.ik import N_STATS, _solve_verified
+from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
 
 #: Default activation of the alignment objective: watched pairs with |cos| above it
 #: (about 26°) push the self-motion; the warning threshold 0.95 is 18°, critical 8°.
