@@ -1,6 +1,6 @@
 """Batch kernels (blocks of configurations, polynomial sin/cos) against the single kernels.
 
-A stack of configurations runs through `dharm.kernels.chain`'s block kernels; one
+A stack of configurations runs through `dharm.kernels.chain_blocks`; one
 configuration runs through the single-configuration kernels (libm sin/cos). The two must
 agree for every batch size (whole blocks, ragged tails, empty), every quadrant, huge
 angles (which take the single-configuration path inside the batch), both joint kinds and
@@ -20,7 +20,7 @@ from numba import njit
 
 import dharm
 from _robots import mixed_robot
-from dharm.kernels import chain
+from dharm.kernels import chain_blocks as chain
 
 POSE_TOL = 1e-15
 JAC_TOL = 1e-14

@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 
 import dharm
-from dharm.kernels import chain, ik
+from dharm.kernels import chain_blocks as B
+from dharm.kernels import ik
 
 NOTICE = "dharm: compiling numerical kernels"
 # The smallest real first use: one forward kinematics call (two small kernels).
@@ -80,10 +81,9 @@ def test_every_ik_caller_shares_one_compiled_solver():
 def test_serial_twins_give_the_parallel_kernels_bits_from_their_own_cache_files():
     robot = dharm.load("panda")
     Q = robot.random_q(70, seed=3)
-    for name in ("fk_batch", "jacobian_batch", "joint_frames_batch"):
-        par, ser = getattr(chain, name), getattr(chain, name + "_serial")
-        extra = (False,) if name == "jacobian_batch" else ()
-        np.testing.assert_array_equal(
-            par(robot.F, robot.joint_codes, Q, *extra), ser(robot.F, robot.joint_codes, Q, *extra)
-        )
-        assert par._cache._cache_file._index_path != ser._cache._cache_file._index_path
+    for what, size in ((B.FK, 16), (B.FRAMES, 16 * robot.n), (B.JACOBIAN_TOOL, 6 * robot.n)):
+        par, ser = np.empty((len(Q), size)), np.empty((len(Q), size))
+        B.blocks(robot.chain, Q, what, par)
+        B.blocks_serial(robot.chain, Q, what, ser)
+        np.testing.assert_array_equal(par, ser)
+    assert B.blocks._cache._cache_file._index_path != B.blocks_serial._cache._cache_file._index_path

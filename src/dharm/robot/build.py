@@ -17,7 +17,7 @@ from dharm.errors import InputError, ModelError
 from dharm.robot.joints import DEFAULT_SPEED, PRISMATIC, REVOLUTE, TYPE_CODES, parse_types
 from dharm.se3 import check_pose
 
-__all__ = ["DHTable", "dh_fields", "frozen", "parse_watched"]
+__all__ = ["DHTable", "check_fields", "dh_fields", "frozen", "parse_watched", "reach"]
 
 
 @dataclass(frozen=True)
@@ -94,6 +94,47 @@ def dh_fields(
         description=description,
         source=source,
     )
+
+
+def check_fields(robot) -> None:
+    """Raise ModelError unless a new robot's names, kinds, limits, speeds, groups and F hold.
+
+    Names distinct, one known kind per joint, finite limits with lower ≤ upper, positive
+    speeds, watched groups of ≥ 2 of its joint names, F a stack of rigid transforms.
+    """
+    n = len(robot.joint_names)
+    if len(set(robot.joint_names)) != n:
+        raise ModelError(f"joint names: expected distinct names, got {list(robot.joint_names)}")
+    bad = [t for t in robot.joint_types if t not in TYPE_CODES]
+    if bad or len(robot.joint_types) != n:
+        raise ModelError(
+            f"joint types: expected {n} of 'revolute'/'prismatic', got {list(robot.joint_types)}"
+        )
+    if not np.isfinite(robot.qlim).all() or (robot.qlim[:, 0] > robot.qlim[:, 1]).any():
+        i = int(np.argmax(~np.isfinite(robot.qlim).all(1) | (robot.qlim[:, 0] > robot.qlim[:, 1])))
+        raise ModelError(
+            f"joint {robot.joint_names[i]} limits: expected finite [lower, upper] with lower ≤ upper, "
+            f"got {robot.qlim[i].tolist()}"
+        )
+    if not (np.isfinite(robot.qd_max).all() and (robot.qd_max > 0).all()):
+        i = int(np.argmax(~(np.isfinite(robot.qd_max) & (robot.qd_max > 0))))
+        raise ModelError(
+            f"joint {robot.joint_names[i]} speed: expected a positive number, got {robot.qd_max[i]}"
+        )
+    for group in robot.watched_declared or ():
+        unknown = [j for j in group if j not in robot.joint_names]
+        if unknown or len(group) < 2:
+            raise ModelError(
+                f"singularity pairs: expected groups of ≥ 2 joint names from {list(robot.joint_names)}, got {list(group)}"
+            )
+    check_pose(robot.F, name="robot chain transforms")
+
+
+def reach(robot) -> float:
+    """Return an upper bound [m] on the tool's distance from the first joint's origin."""
+    lengths = float(np.linalg.norm(robot.F[1:, :3, 3], axis=1).sum())
+    prismatic = np.array([t == PRISMATIC for t in robot.joint_types])
+    return lengths + float(np.abs(robot.qlim[prismatic]).max(axis=1, initial=0.0).sum())
 
 
 def parse_watched(watched) -> tuple[tuple[str, ...], ...]:

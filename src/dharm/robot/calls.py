@@ -1,12 +1,16 @@
 """How a kinematics method reaches its kernel: a stack of configurations, `out=`, bad q.
 
-One configuration goes through the single-configuration kernel, which also reports a
-non-finite entry (then named by `dharm.se3.check_finite`); a stack goes through the
-block kernels, multi-threaded from `dharm.kernels.PARALLEL_FROM` configurations on.
+`Robot.fk`, `jacobian` and `joint_frames` call the single-configuration kernel of
+`dharm.kernels.chain` themselves for the common case (one C-contiguous float64 q (n,),
+no `out`); everything else comes here. One configuration goes through that kernel,
+which also reports a non-finite entry (then named by `dharm.se3.check_finite`); a stack
+goes through the block kernels (`dharm.kernels.chain_blocks`), multi-threaded from
+`dharm.kernels.PARALLEL_FROM` configurations on.
 """
 
 from __future__ import annotations
 
+import math
 from types import ModuleType
 
 import numpy as np
@@ -14,7 +18,19 @@ import numpy as np
 from dharm.errors import InputError, ShapeError
 from dharm.se3 import check_finite
 
-__all__ = ["check_out", "kernels", "pick", "run"]
+__all__ = [
+    "FK",
+    "FRAMES",
+    "JACOBIAN",
+    "JACOBIAN_TOOL",
+    "check_out",
+    "check_start",
+    "kernels",
+    "run",
+]
+
+#: What a call computes (`dharm.kernels.chain_blocks`'s codes, without importing numba).
+FK, FRAMES, JACOBIAN, JACOBIAN_TOOL = 0, 1, 2, 3
 
 _kernels: ModuleType | None = None
 
@@ -29,15 +45,33 @@ def kernels() -> ModuleType:
     return _kernels
 
 
-def pick(batch, count: int):
-    """Return the batch kernel for `count` configurations: `batch` or its serial twin.
+def _blocks(count: int):
+    # The multi-threaded block kernel for large stacks, its serial twin (the same bits)
+    # below `dharm.kernels.PARALLEL_FROM`.
+    from dharm.kernels import PARALLEL_FROM, chain_blocks
 
-    The multi-threaded kernel for large stacks, its serial twin (the same bits) below
-    `dharm.kernels.PARALLEL_FROM`.
+    return chain_blocks.blocks if count >= PARALLEL_FROM else chain_blocks.blocks_serial
+
+
+def check_start(robot, q, name: str) -> np.ndarray:
+    """Return one configuration q (n,) as a float64 copy: right shape, finite, inside the limits.
+
+    Raises ShapeError or InputError naming the joint that is outside its limits.
     """
-    from dharm.kernels import PARALLEL_FROM
-
-    return batch if count >= PARALLEL_FROM else getattr(kernels(), batch.__name__ + "_serial")
+    a = robot.check_q(q, name=name)
+    if a.shape != (robot.n,):
+        raise ShapeError(
+            f"{name}: expected one configuration ({robot.n},) for {robot.name}, got shape {a.shape}"
+        )
+    check_finite(a, name=name)
+    outside = np.flatnonzero((a < robot.qlim[:, 0]) | (a > robot.qlim[:, 1]))
+    if outside.size:
+        i = int(outside[0])
+        raise InputError(
+            f"{name}: joint {robot.joint_names[i]} = {a[i]:.6g} is outside its limits "
+            f"[{robot.qlim[i, 0]:.6g}, {robot.qlim[i, 1]:.6g}]"
+        )
+    return a.copy()
 
 
 def check_out(out, shape: tuple, q: np.ndarray) -> None:
@@ -64,30 +98,36 @@ def check_out(out, shape: tuple, q: np.ndarray) -> None:
         raise InputError("out: expected an array that does not share memory with q")
 
 
-def run(robot, q, single, batch, extra=(), out=None, tail=()):
-    """Return `single`'s or `batch`'s result for q (n,) or (..., n), checked at the edge.
+def run(robot, q, what: int, out=None, tail: tuple = ()) -> np.ndarray:
+    """Return `what` (FK, FRAMES, JACOBIAN, JACOBIAN_TOOL) for q (n,) or (..., n), checked.
 
-    Without `out`, `batch` allocates its result; with `out` (checked against the
-    result's shape, q's leading dimensions + `tail`), `batch` is the kernel that writes
-    into it. Raises ShapeError/InputError for a bad q (shape, type, non-finite entry).
+    The result has q's leading dimensions + `tail`; it is written into `out` when given
+    (checked by `check_out`). Raises ShapeError/InputError for a bad q (shape, type,
+    non-finite entry); `out` is then untouched.
     """
-    F, codes = robot.F, robot.joint_codes
     a = robot.check_q(q)
+    shape = a.shape[:-1] + tail
     if out is None:
-        if a.ndim == 1:
-            res, ok = single(F, codes, a, *extra)
-            if not ok:
-                check_finite(a, name="q")
-            return res
-        check_finite(a, name="q")
-        flat = np.ascontiguousarray(a.reshape(-1, robot.n))
-        res = pick(batch, len(flat))(F, codes, flat, *extra)
-        return res.reshape(a.shape[:-1] + res.shape[1:])
-    check_out(out, a.shape[:-1] + tail, a)
-    check_finite(a, name="q")
-    if a.ndim == 1:
-        out[...] = single(F, codes, a, *extra)[0]
+        res = np.empty(shape)
     else:
-        flat = np.ascontiguousarray(a.reshape(-1, robot.n))
-        pick(batch, len(flat))(F, codes, flat, *extra, out.reshape((-1,) + tail))
-    return out
+        check_out(out, shape, a)
+        res = out
+    chain = robot.chain
+    if a.ndim == 1:
+        k = kernels()
+        a = np.ascontiguousarray(a)  # one compiled copy per kernel (a strided q is copied)
+        if what == FK:
+            ok = k.fk(chain, a, res)
+        elif what == FRAMES:
+            ok = k.joint_frames(chain, a, res)
+        elif what == JACOBIAN:
+            ok = k.jacobian(chain, a, res)
+        else:
+            ok = k.jacobian_tool(chain, a, res)
+        if not ok:
+            check_finite(a, name="q")
+        return res
+    check_finite(a, name="q")
+    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
+    _blocks(len(flat))(chain, flat, what, res.reshape(len(flat), math.prod(tail)))
+    return res

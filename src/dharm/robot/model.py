@@ -7,13 +7,45 @@ from dataclasses import dataclass
 import numpy as np
 
 from dharm.errors import InputError, ModelError, ShapeError
+from dharm.kernels.packed import pack_chain
 from dharm.robot import calls
-from dharm.robot.build import DHTable, dh_fields, frozen, parse_watched
-from dharm.robot.joints import PRISMATIC, REVOLUTE, TYPE_CODES
+from dharm.robot.build import DHTable, check_fields, dh_fields, frozen, parse_watched, reach
+from dharm.robot.joints import REVOLUTE, TYPE_CODES
 from dharm.robot.links import link_transforms as _link_transforms
-from dharm.se3 import as_real_array, check_finite, check_pose
+from dharm.se3 import as_real_array
 
 __all__ = ["Robot"]
+
+_ndarray = np.ndarray
+_empty = np.empty
+_F64 = np.dtype(np.float64)
+_POSE = (4, 4)
+_WORLD = "world"
+_TOOL = "tool"
+
+
+# The single-configuration kernels of `dharm.kernels.chain`, bound on first use (numba is
+# imported then, not with dharm): until then each name is a loader that binds all three
+# and calls its kernel, so a call costs one global lookup, not an import check.
+def _bind() -> None:
+    global _fk1, _jacobian1, _jacobian_tool1
+    k = calls.kernels()
+    _fk1, _jacobian1, _jacobian_tool1 = k.fk, k.jacobian, k.jacobian_tool
+
+
+def _fk1(chain, q, out):
+    _bind()
+    return _fk1(chain, q, out)
+
+
+def _jacobian1(chain, q, out):
+    _bind()
+    return _jacobian1(chain, q, out)
+
+
+def _jacobian_tool1(chain, q, out):
+    _bind()
+    return _jacobian_tool1(chain, q, out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -26,7 +58,9 @@ class Robot:
 
     Besides its fields, a robot has `joint_codes` (n,) int64, read-only: each joint's kind
     as the kernels read it (0 revolute, 1 prismatic; `dharm.kernels.REVOLUTE`,
-    `PRISMATIC`). A kernel over the chain takes ``(robot.F, robot.joint_codes, …)``.
+    `PRISMATIC`), and `chain` (n + 1, 4, 4), read-only: F and the kinds packed into one
+    array (`dharm.kernels.packed`). A kernel takes ``(robot.F, robot.joint_codes, …)``
+    or ``(robot.chain, …)``.
     """
 
     name: str
@@ -55,36 +89,19 @@ class Robot:
             object.__setattr__(self, attr, frozen(getattr(self, attr)))
         # -0.0 as a limit makes numpy's uniform() refuse a zero-width range: store +0.0.
         object.__setattr__(self, "qlim", frozen(self.qlim + 0.0))
-        if len(set(self.joint_names)) != n:
-            raise ModelError(f"joint names: expected distinct names, got {list(self.joint_names)}")
-        bad = [t for t in self.joint_types if t not in TYPE_CODES]
-        if bad or len(self.joint_types) != n:
-            raise ModelError(
-                f"joint types: expected {n} of 'revolute'/'prismatic', got {list(self.joint_types)}"
-            )
-        if not np.isfinite(self.qlim).all() or (self.qlim[:, 0] > self.qlim[:, 1]).any():
-            i = int(np.argmax(~np.isfinite(self.qlim).all(1) | (self.qlim[:, 0] > self.qlim[:, 1])))
-            raise ModelError(
-                f"joint {self.joint_names[i]} limits: expected finite [lower, upper] with lower ≤ upper, "
-                f"got {self.qlim[i].tolist()}"
-            )
-        if not (np.isfinite(self.qd_max).all() and (self.qd_max > 0).all()):
-            i = int(np.argmax(~(np.isfinite(self.qd_max) & (self.qd_max > 0))))
-            raise ModelError(
-                f"joint {self.joint_names[i]} speed: expected a positive number, got {self.qd_max[i]}"
-            )
-        for group in self.watched_declared or ():
-            unknown = [j for j in group if j not in self.joint_names]
-            if unknown or len(group) < 2:
-                raise ModelError(
-                    f"singularity pairs: expected groups of ≥ 2 joint names from {list(self.joint_names)}, got {list(group)}"
-                )
-        check_pose(self.F, name="robot chain transforms")
+        check_fields(self)
         codes = np.array([TYPE_CODES[t] for t in self.joint_types], dtype=np.int64)
         codes.flags.writeable = False
         # An attribute, not a field: derived from joint_types, so `replace` and copies
         # made from the fields rebuild it.
         object.__setattr__(self, "joint_codes", codes)
+        chain = pack_chain(self.F, codes)
+        object.__setattr__(self, "chain", chain)
+        # The kernels' own copy, writeable: numba types a read-only array on a slow path
+        # (about a third of a single call's cost); nothing writes it.
+        object.__setattr__(self, "_chain", np.array(chain))
+        object.__setattr__(self, "_q_shape", (n,))
+        object.__setattr__(self, "_j_shape", (6, n))
 
     @property
     def _types(self) -> np.ndarray:
@@ -118,9 +135,7 @@ class Robot:
         """An upper bound [m] on the tool's distance from the first joint's origin."""
         cached = self.__dict__.get("_reach")
         if cached is None:
-            lengths = float(np.linalg.norm(self.F[1:, :3, 3], axis=1).sum())
-            prismatic = np.array([t == PRISMATIC for t in self.joint_types])
-            cached = lengths + float(np.abs(self.qlim[prismatic]).max(axis=1, initial=0.0).sum())
+            cached = reach(self)
             object.__setattr__(self, "_reach", cached)
         return cached
 
@@ -238,21 +253,13 @@ class Robot:
 
         Raises ShapeError or InputError naming the joint that is outside its limits.
         """
-        a = self.check_q(q, name=name)
-        if a.shape != (self.n,):
-            raise ShapeError(
-                f"{name}: expected one configuration ({self.n},) for {self.name}, got shape {a.shape}"
-            )
-        check_finite(a, name=name)
-        outside = np.flatnonzero((a < self.qlim[:, 0]) | (a > self.qlim[:, 1]))
-        if outside.size:
-            i = int(outside[0])
-            raise InputError(
-                f"{name}: joint {self.joint_names[i]} = {a[i]:.6g} is outside its limits "
-                f"[{self.qlim[i, 0]:.6g}, {self.qlim[i, 1]:.6g}]"
-            )
-        return a.copy()
+        return calls.check_start(self, q, name)
 
+    # The common call, one float64 ndarray q (n,) and no `out`, goes straight to the
+    # compiled kernel (a few identity tests, one allocation, one call with three
+    # arguments: control loops call it every cycle); the kernel refuses a non-finite q.
+    # Everything else, and a q the kernel refused, takes `calls.run`, which checks and
+    # names what is wrong. (A strided q compiles the kernel once more, on first use.)
     def fk(self, q, out=None) -> np.ndarray:
         """Return T_base_tool for q (n,) or (..., n) [rad, m].
 
@@ -260,10 +267,11 @@ class Robot:
         place and returned; it saves allocating the result of a large batch.
         Returns: (4, 4) or (..., 4, 4).
         """
-        k = calls.kernels()
-        if out is None:
-            return calls.run(self, q, k.fk, k.fk_batch)
-        return calls.run(self, q, k.fk, k.fk_batch_into, (), out, (4, 4))
+        if out is None and type(q) is _ndarray and q.dtype is _F64 and q.shape == self._q_shape:
+            T = _empty(_POSE)
+            if _fk1(self._chain, q, T):
+                return T
+        return calls.run(self, q, calls.FK, out, _POSE)
 
     def joint_frames(self, q, out=None) -> np.ndarray:
         """Return each joint's frame in the base frame, z along its axis, after its motion.
@@ -271,14 +279,9 @@ class Robot:
         `out`, optional: a float64 C-contiguous array of the result's shape, written in
         place and returned. Returns: (n, 4, 4) or (..., n, 4, 4).
         """
-        k = calls.kernels()
-        if out is None:
-            return calls.run(self, q, k.joint_frames, k.joint_frames_batch)
-        return calls.run(
-            self, q, k.joint_frames, k.joint_frames_batch_into, (), out, (self.n, 4, 4)
-        )
+        return calls.run(self, q, calls.FRAMES, out, (self.n, 4, 4))
 
-    def jacobian(self, q, frame: str = "world", out=None) -> np.ndarray:
+    def jacobian(self, q, frame: str = _WORLD, out=None) -> np.ndarray:
         """Return the geometric Jacobian, rows [vx, vy, vz, wx, wy, wz], columns joints.
 
         `frame` is "world" (base axes) or "tool" (tool axes); the linear rows are the
@@ -286,14 +289,19 @@ class Robot:
         C-contiguous array of the result's shape, written in place and returned; it saves
         allocating the result of a large batch. Returns: (6, n) or (..., 6, n).
         """
+        if out is None and type(q) is _ndarray and q.dtype is _F64 and q.shape == self._q_shape:
+            if frame is _WORLD:
+                J = _empty(self._j_shape)
+                if _jacobian1(self._chain, q, J):
+                    return J
+            elif frame is _TOOL:
+                J = _empty(self._j_shape)
+                if _jacobian_tool1(self._chain, q, J):
+                    return J
         if not isinstance(frame, str) or frame not in ("world", "tool"):
             raise InputError(f"frame: expected 'world' or 'tool', got {frame!r}")
-        k = calls.kernels()
-        if out is None:
-            return calls.run(self, q, k.jacobian, k.jacobian_batch, (frame == "tool",))
-        return calls.run(
-            self, q, k.jacobian, k.jacobian_batch_into, (frame == "tool",), out, (6, self.n)
-        )
+        what = calls.JACOBIAN_TOOL if frame == "tool" else calls.JACOBIAN
+        return calls.run(self, q, what, out, self._j_shape)
 
     def link_transforms(self, q) -> np.ndarray:
         """Return each link's transform A_i (..., n, 4, 4), for checking a table by hand.
