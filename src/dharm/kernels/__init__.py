@@ -2,12 +2,16 @@
 
 The chain is ``T_base_tool(q) = F_0 · M_1(q_1) · F_1 · … · M_n(q_n) · F_n`` with ``F``
 an (n + 1, 4, 4) float64 array of fixed transforms and ``types`` an (n,) int64 array
-(0: revolute, a rotation by q about local z; 1: prismatic, a translation by q along z).
-Importing this package imports numba, so higher layers import it lazily.
+(0: revolute, a rotation by q about local z; 1: prismatic, a translation by q along z),
+or both packed into one array (`dharm.kernels.packed`). Importing a kernel module
+imports numba, so higher layers import them lazily (this package and `packed` do not).
 """
 
 REVOLUTE = 0
 PRISMATIC = 1
+
+#: What `dharm.kernels.chain_blocks.blocks` computes for each configuration.
+FK, FRAMES, JACOBIAN, JACOBIAN_TOOL = 0, 1, 2, 3
 
 #: Stacks of at least this many configurations run on the multi-threaded (prange) batch
 #: kernels of FK, Jacobians, joint frames and measures; smaller ones on their serial

@@ -1,6 +1,6 @@
 """Forward kinematics, joint frames and Jacobians of a stack of configurations (numba).
 
-`blocks` computes one of them (`FK`, `FRAMES`, `JACOBIAN`, `JACOBIAN_TOOL`) for the rows
+`blocks` computes one of them (`dharm.kernels.FK`, `FRAMES`, `JACOBIAN`, `JACOBIAN_TOOL`) for the rows
 of Q (N, n) on the packed chain (`dharm.kernels.packed`), writing into the caller's
 array seen as (N, m): m = 16 (a pose), 16·n (the joint frames) or 6·n (J, row-major).
 It runs on all cores (prange); `blocks_serial` is its thread-free twin (the same bits),
@@ -24,11 +24,9 @@ import math
 import numpy as np
 from numba import prange
 
+from dharm.kernels import FK, FRAMES, JACOBIAN, JACOBIAN_TOOL
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _fk_into, _frames_into, _jacobian_into, kinds
-
-#: What `blocks` computes.
-FK, FRAMES, JACOBIAN, JACOBIAN_TOOL = 0, 1, 2, 3
 
 B = 32  # configurations per block
 Q_FAST = 1e5  # |q| bound of the block sin/cos [rad]; a block holding a larger (or non-finite)

@@ -1,8 +1,8 @@
 """How a kinematics method reaches its kernel: a stack of configurations, `out=`, bad q.
 
-`Robot.fk`, `jacobian` and `joint_frames` call the single-configuration kernel of
-`dharm.kernels.chain` themselves for the common case (one C-contiguous float64 q (n,),
-no `out`); everything else comes here. One configuration goes through that kernel,
+`Robot.fk` and `Robot.jacobian` call the single-configuration kernel of
+`dharm.kernels.chain` themselves for the common case (one float64 ndarray q (n,), no
+`out`); everything else comes here. One configuration goes through that kernel,
 which also reports a non-finite entry (then named by `dharm.se3.check_finite`); a stack
 goes through the block kernels (`dharm.kernels.chain_blocks`), multi-threaded from
 `dharm.kernels.PARALLEL_FROM` configurations on.
@@ -11,38 +11,14 @@ goes through the block kernels (`dharm.kernels.chain_blocks`), multi-threaded fr
 from __future__ import annotations
 
 import math
-from types import ModuleType
 
 import numpy as np
 
 from dharm.errors import InputError, ShapeError
+from dharm.kernels import FK, FRAMES, JACOBIAN, JACOBIAN_TOOL
 from dharm.se3 import check_finite
 
-__all__ = [
-    "FK",
-    "FRAMES",
-    "JACOBIAN",
-    "JACOBIAN_TOOL",
-    "check_out",
-    "check_start",
-    "kernels",
-    "run",
-]
-
-#: What a call computes (`dharm.kernels.chain_blocks`'s codes, without importing numba).
-FK, FRAMES, JACOBIAN, JACOBIAN_TOOL = 0, 1, 2, 3
-
-_kernels: ModuleType | None = None
-
-
-def kernels() -> ModuleType:
-    """Return `dharm.kernels.chain`, imported on the first kinematics call (numba with it)."""
-    global _kernels
-    if _kernels is None:
-        from dharm.kernels import chain
-
-        _kernels = chain
-    return _kernels
+__all__ = ["FK", "FRAMES", "JACOBIAN", "JACOBIAN_TOOL", "check_out", "check_start", "run"]
 
 
 def _blocks(count: int):
@@ -114,7 +90,8 @@ def run(robot, q, what: int, out=None, tail: tuple = ()) -> np.ndarray:
         res = out
     chain = robot.chain
     if a.ndim == 1:
-        k = kernels()
+        from dharm.kernels import chain as k  # numba is imported on the first call
+
         a = np.ascontiguousarray(a)  # one compiled copy per kernel (a strided q is copied)
         if what == FK:
             ok = k.fk(chain, a, res)

@@ -29,7 +29,8 @@ _TOOL = "tool"
 # and calls its kernel, so a call costs one global lookup, not an import check.
 def _bind() -> None:
     global _fk1, _jacobian1, _jacobian_tool1
-    k = calls.kernels()
+    from dharm.kernels import chain as k
+
     _fk1, _jacobian1, _jacobian_tool1 = k.fk, k.jacobian, k.jacobian_tool
 
 
