@@ -6,6 +6,7 @@ Run from the repository root::
     python benchmarks/bench_ik.py --quick      # 200 targets, smaller batch
     python benchmarks/bench_ik.py --targets 5000 --robots panda,ur5
     python benchmarks/bench_ik.py --json-only  # only the JSON lines on stdout
+    python benchmarks/bench_ik.py --single-only --no-batch   # only the protocol rows
 
 The protocol is /work/shared/BENCHMARK.md's (TRAC-IK / Robotics Toolbox style):
 
@@ -21,11 +22,14 @@ The protocol is /work/shared/BENCHMARK.md's (TRAC-IK / Robotics Toolbox style):
   default 50 random restarts, 30 iterations per descent). Toolbox:
   ``ets().ik_LM(T_i, q0=q0_i, tol=5e-13, joint_limits=True, ilimit=30, slimit=100)``
   (``tol`` bounds E = ½ eᵀe, so 5e-13 means |e| ≤ 1e-6; up to 100 searches).
-- Time: every query is timed alone; queries run in blocks, dharm's and the toolbox's
-  blocks alternating (round-robin, the order rotating), so both see the same machine
-  load. ``value`` is the median over blocks of the mean time per query (failures
-  included), ``mean_us`` the mean over all queries; the ratio dharm/toolbox is the
-  median of the per-block ratios.
+- Time: every query is timed alone, two ways of calling (``calling`` field): in
+  ``blocks`` (dharm's and the toolbox's blocks alternating round-robin, the order
+  rotating, so both see the same machine load) and ``interleaved`` (target by target:
+  dharm, then the toolbox, on the same target, the order rotating — as a program that
+  calls IK between other work). ``value`` is the median over blocks of the mean time per
+  query (failures included), ``mean_us`` the mean over all queries; the ratio
+  dharm/toolbox is the median of the per-block ratios. ``solver`` counts which of
+  dharm's solvers answered (``closed_form`` or ``numerical``, the result's ``solver``).
 
 Models (the ``model`` field): each robot uses one model that both sides solve. Where
 dharm's built-in model computes the same FK, Jacobian and joint limits as the toolbox's
@@ -211,6 +215,8 @@ class Solver:
     q: np.ndarray | None = None
     flag: np.ndarray | None = None
     times: np.ndarray | None = None
+    cpu: np.ndarray | None = None
+    used: np.ndarray | None = None  # dharm: the solver that answered each query
     iterations: np.ndarray | None = None
     reasons: list = field(default_factory=list)
 
@@ -232,50 +238,72 @@ def rtb_solver(subject: Subject, T, tol: float) -> Solver:
     return Solver(impl, call, T, _rtb_fk_rows(subject.ets), strict=tol == RTB_STRICT, tol=tol)
 
 
-def _run_block(s: Solver, Q0, idx) -> tuple[float, float]:
-    """Solve the queries `idx`; return (wall, CPU) seconds per query."""
-    call, T, pc = s.call, s.T, time.perf_counter
-    total = 0.0
-    c0 = time.process_time()
-    for i in idx:
-        t0 = pc()
-        res = call(T[i], Q0[i])
-        dt = pc() - t0
-        total += dt
-        s.times[i] = dt
-        s.q[i] = res.q
-        s.flag[i] = bool(res.success)
-        s.iterations[i] = res.iterations
-        if s.impl == "dharm" and not res.success and len(s.reasons) < 3:
+def _solver_of(res) -> str:
+    """Which of dharm's solvers answered: the result's own `solver` field where it has one."""
+    used = getattr(res, "solver", None)
+    if used:
+        return str(used)
+    # Older results carry no field: the closed form reports no iterations.
+    return "closed_form" if res.iterations == 0 and res.restarts == 0 else "numerical"
+
+
+def _query(s: Solver, Q0, i) -> None:
+    """Solve query i with s; record its wall and CPU time and its answer."""
+    pc, cpu = time.perf_counter, time.process_time
+    c0 = cpu()
+    t0 = pc()
+    res = s.call(s.T[i], Q0[i])
+    dt = pc() - t0
+    s.cpu[i] = cpu() - c0
+    s.times[i] = dt
+    s.q[i] = res.q
+    s.flag[i] = bool(res.success)
+    s.iterations[i] = res.iterations
+    if s.impl == "dharm":
+        s.used[i] = _solver_of(res)
+        if not res.success and len(s.reasons) < 3:
             s.reasons.append({"index": int(i), "reason": res.reason})
-    count = max(len(idx), 1)
-    return total / count, (time.process_time() - c0) / count
 
 
-def run_queries(solvers: list[Solver], Q0, blocks: int) -> dict:
-    """Solve every query with every solver, blocks round-robin; return impl -> Timing.
+def run_queries(solvers: list[Solver], Q0, blocks: int, *, interleaved: bool = False) -> dict:
+    """Solve every query with every solver; return impl -> Timing.
 
-    A Timing's samples are the blocks' wall time per query, its cpu_samples their
-    process CPU time per query (which other processes' load does not inflate).
+    In blocks (``interleaved=False``) each solver runs a block of queries back to back,
+    the blocks round-robin with the order rotating; interleaved, the solvers alternate
+    target by target (dharm, then the peer, on the same target; the order rotating), as
+    a program that calls IK between other work. Either way a Timing's samples are the
+    blocks' mean wall time per query, its cpu_samples their process CPU time per query.
     """
     N, n = Q0.shape
     for s in solvers:
         s.q = np.full((N, n), np.nan)
         s.flag = np.zeros(N, dtype=bool)
         s.times = np.zeros(N)
+        s.cpu = np.zeros(N)
         s.iterations = np.zeros(N)
+        s.used = np.full(N, "", dtype=object)
         for i in range(min(3, N)):  # warm-up (numba loads or compiles its kernels)
             s.call(s.T[i], Q0[i])
     parts = np.array_split(np.arange(N), max(1, min(blocks, N)))
-    samples = {s.impl: [] for s in solvers}
-    cpu = {s.impl: [] for s in solvers}
     for b, idx in enumerate(parts):
-        order = solvers[b % len(solvers) :] + solvers[: b % len(solvers)]
-        for s in order:
-            wall, c = _run_block(s, Q0, idx)
-            samples[s.impl].append(wall)
-            cpu[s.impl].append(c)
-    return {k: C.Timing(v, len(parts[0]), cpu[k]) for k, v in samples.items()}
+        if interleaved:
+            for i in idx:
+                k = int(i) % len(solvers)
+                for s in solvers[k:] + solvers[:k]:
+                    _query(s, Q0, i)
+        else:
+            order = solvers[b % len(solvers) :] + solvers[: b % len(solvers)]
+            for s in order:
+                for i in idx:
+                    _query(s, Q0, i)
+    return {
+        s.impl: C.Timing(
+            [float(s.times[idx].mean()) for idx in parts],
+            len(parts[0]),
+            [float(s.cpu[idx].mean()) for idx in parts],
+        )
+        for s in solvers
+    }
 
 
 def judge(s: Solver, qlim) -> tuple[dict, np.ndarray]:
@@ -301,6 +329,9 @@ def judge(s: Solver, qlim) -> tuple[dict, np.ndarray]:
         out["accuracy"] = "loose: tol=1e-6 bounds ½eᵀe, |e| up to about 1.4e-3"
     if s.tol is not None:
         out["tol"] = s.tol
+    if s.impl == "dharm":
+        kinds, counts = np.unique(s.used.astype(str), return_counts=True)
+        out["solver"] = {str(k): int(c) for k, c in zip(kinds, counts, strict=True)}
     if s.reasons:
         out["failures"] = s.reasons  # up to 3: target index and dharm's reason
     return out, success
@@ -393,7 +424,7 @@ def bench_single(subject: Subject, cfg: Config, rep: C.Report) -> None:
     Qs = _targets(m, cfg.targets)
     Td = m.fk(Qs)
     Tr = None if subject.ets is None else np.array([subject.ets.eval(q) for q in Qs])
-    for variant in ("random", "mid"):
+    for variant, calling in (("random", "blocks"), ("mid", "blocks"), ("random", "interleaved")):
         Q0 = (
             m.random_q(cfg.targets, seed=SEED_Q0)
             if variant == "random"
@@ -402,9 +433,9 @@ def bench_single(subject: Subject, cfg: Config, rep: C.Report) -> None:
         solvers = [dharm_solver(subject, Td)]
         if Tr is not None:
             solvers.append(rtb_solver(subject, Tr, RTB_STRICT))
-        rep.status(f"{subject.key}: ik_single, {variant} seeds, {cfg.targets} targets")
-        timings = run_queries(solvers, Q0, cfg.blocks)
-        extra = {"seeds": variant}
+        rep.status(f"{subject.key}: ik_single, {variant} seeds, {calling}, {cfg.targets} targets")
+        timings = run_queries(solvers, Q0, cfg.blocks, interleaved=calling == "interleaved")
+        extra = {"seeds": variant, "calling": calling}
         if subject.qlim_note:
             extra["note"] = subject.qlim_note
         _query_rows(rep, subject, "ik_single", solvers, timings, Qs, extra, _single_targets)
@@ -429,6 +460,7 @@ def bench_near_singular(subject: Subject, cfg: Config, rep: C.Report) -> None:
             timings = run_queries(solvers, Q0, cfg.blocks)
             extra = {
                 "seeds": "random",
+                "calling": "blocks",
                 "pinned": {"joint": joint, "value": value, "within": within},
                 "pinned_range": [float(Qs[:, j].min()), float(Qs[:, j].max())],
             }
@@ -635,6 +667,18 @@ def _impl(row):
     return row["impl"]
 
 
+def _solver_mix(row):
+    # dharm's solvers by share of the queries: "closed_form", "numerical 97% + closed_form 3%".
+    mix = row.get("solver")
+    if not mix:
+        return ""
+    total = sum(mix.values())
+    parts = sorted(mix.items(), key=lambda kv: -kv[1])
+    if len(parts) == 1:
+        return parts[0][0]
+    return " + ".join(f"{k} {100 * v / total:.0f}%" for k, v in parts)
+
+
 def _marks(row):
     return " ".join(C.pass_mark(t) for t in C.row_targets(row))
 
@@ -649,7 +693,9 @@ def print_tables(rep: C.Report, cfg: Config) -> None:
     cols = [
         ("robot", lambda r: r["robot"], "left"),
         ("seeds", lambda r: r.get("seeds", ""), "left"),
+        ("calling", lambda r: r.get("calling", ""), "left"),
         ("impl", _impl, "left"),
+        ("solver", _solver_mix, "left"),
         ("model", lambda r: r["model"], "left"),
         ("N", lambda r: f"{r['queries']:,}", "right"),
         ("solved", lambda r: _pct(r["solve_rate"]), "right"),
@@ -672,6 +718,7 @@ def print_tables(rep: C.Report, cfg: Config) -> None:
         ("robot", lambda r: r["robot"], "left"),
         ("pinned", lambda r: f"{r['pinned']['joint']} ±{r['pinned']['within']:g}", "left"),
         ("impl", _impl, "left"),
+        ("solver", _solver_mix, "left"),
         ("solved", lambda r: _pct(r["solve_rate"]), "right"),
         ("|e|≤1e-6", lambda r: _pct(r.get("strict_rate", r["solve_rate"])), "right"),
         ("own flag", lambda r: _pct(r["flag_rate"]), "right"),
@@ -770,6 +817,11 @@ def main(argv=None) -> int:
         "--robots", default=",".join(ROBOTS), help="comma-separated subset of " + ",".join(ROBOTS)
     )
     ap.add_argument("--no-batch", action="store_true", help="skip the 100,000-target batch")
+    ap.add_argument(
+        "--single-only",
+        action="store_true",
+        help="only ik_single (no near-singular, batch, ik_all)",
+    )
     args = ap.parse_args(argv)
     cfg = Config.quick() if args.quick else Config()
     if args.targets is not None:
@@ -794,7 +846,10 @@ def main(argv=None) -> int:
         if subject.qlim_note:
             rep.note(f"{key}: {subject.qlim_note}")
         bench_single(subject, cfg, rep)
-        bench_near_singular(subject, cfg, rep)
+        if not args.single_only:
+            bench_near_singular(subject, cfg, rep)
+    if args.single_only:
+        keys = []
     if not args.no_batch:
         for key in ("panda", "ur5"):
             if key in keys:

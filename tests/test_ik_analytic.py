@@ -14,7 +14,7 @@ from scipy.spatial.transform import Rotation
 
 import dharm
 from dharm.ik import analytic
-from dharm.kernels import analytic as kernels
+from dharm.kernels.closed_form import subproblems as kernels
 from dharm.se3 import pose, pose_error
 
 DEG = math.pi / 180

@@ -12,6 +12,7 @@ from dharm.errors import (
     DharmError,
     InputError,
     ModelError,
+    NoClosedFormError,
     OutputError,
     PoseError,
     RobotFileError,
@@ -21,7 +22,7 @@ from dharm.errors import (
     UnknownRobotError,
     URDFError,
 )
-from dharm.ik.result import IKResult
+from dharm.ik import IKOptions, IKResult, IKSolver
 from dharm.io.files import load, save
 from dharm.models import list_models
 from dharm.robot import Robot
@@ -106,7 +107,9 @@ __all__ = [
     "DharmError",
     "Guard",
     "ik",
+    "IKOptions",
     "IKResult",
+    "IKSolver",
     "InputError",
     "io",
     "learn",
@@ -117,6 +120,7 @@ __all__ = [
     "measures",
     "Measures",
     "ModelError",
+    "NoClosedFormError",
     "motion",
     "OutputError",
     "PoseError",

@@ -19,6 +19,10 @@ class PoseError(InputError):
     """A 4x4 matrix is not a homogeneous transform."""
 
 
+class NoClosedFormError(InputError):
+    """``method="analytic"`` asked of an arm (or options) its closed form cannot serve."""
+
+
 class ModelError(DharmError, ValueError):
     """A robot description (DH table, limits, names) is inconsistent."""
 

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 
 from dharm.checks import check_count
-from dharm.errors import InputError
-from dharm.ik.numerical import _pose, solve_ik
+from dharm.errors import InputError, NoClosedFormError
+from dharm.ik.front import solve_ik
+from dharm.se3 import check_pose
 
 #: Seeds for the numerical search of every solution (plus q_ref).
 SEARCH_SEEDS = 96
@@ -93,7 +94,7 @@ def ik_all(
     the limits allow more than a turn, the whole-turn copies of a solution are separate
     rows; `fold_turns` groups them.
     """
-    T = _pose(T)
+    T = check_pose(T, name="T")
     if T.shape != (4, 4):
         raise InputError(
             f"T: ik_all takes one target (4, 4), got shape {T.shape}; loop over targets"
@@ -110,7 +111,7 @@ def ik_all(
 
         Q = analytic.solve_all(robot, T, free_values=free_values, q_ref=q_ref, parameter=parameter)
         if Q is None and method == "analytic":
-            raise InputError(
+            raise NoClosedFormError(
                 f"{robot.name}: no closed-form family detected for this geometry; use method='numerical'"
             )
     if Q is None:

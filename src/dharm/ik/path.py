@@ -8,7 +8,8 @@ import numpy as np
 
 from dharm._repr import short_repr
 from dharm.errors import InputError
-from dharm.ik.numerical import _kernels, check_options
+from dharm.ik.diagnose import kernels
+from dharm.ik.options import IKOptions
 from dharm.se3 import check_finite, check_pose
 
 #: A joint step larger than this between neighbouring samples [rad or m] is a branch jump.
@@ -64,19 +65,27 @@ def ik_path(
     check_finite(q0, name="q0")
     if not (isinstance(jump, (int, float)) and jump > 0):
         raise InputError(f"jump: expected a positive joint step [rad or m], got {jump!r}")
-    w = check_options(tol_pos, tol_rot, mask, weights)
-    k = _kernels()
+    o = IKOptions(
+        tol_pos=tol_pos,
+        tol_rot=tol_rot,
+        mask=mask,
+        weights=weights,
+        joint_limits=joint_limits,
+        max_iterations=max_iterations,
+    )
+    tol_pos, tol_rot, joint_limits = o.tol_pos, o.tol_rot, o.joint_limits
+    k = kernels()
     Q, S = k.solve_path(
         robot.F,
         robot.joint_codes,
         np.ascontiguousarray(T),
         q0,
         robot.qlim,
-        w,
-        float(tol_pos),
-        float(tol_rot),
-        int(max_iterations),
-        bool(joint_limits),
+        o.axis_weights.copy(),
+        tol_pos,
+        tol_rot,
+        o.max_iterations,
+        joint_limits,
     )
     ok = (
         (S[:, k.S_MPOS] <= tol_pos)

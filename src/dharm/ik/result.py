@@ -8,6 +8,8 @@ import numpy as np
 
 from dharm._repr import short_repr
 
+_new, _set = object.__new__, object.__setattr__
+
 
 @dataclass(frozen=True)
 class IKResult:
@@ -17,6 +19,8 @@ class IKResult:
     keeps) and `q` lies inside the joint limits — verified after the solve.
     `pos_error` [m] and `rot_error` [rad] are the full 6-D residual of `q`.
     `reason` is empty on success, otherwise what went wrong, in words.
+    `solver` names the method that answered: "analytic" (the closed form) or
+    "numerical" (an array of them for a stack; "" where no solver ran).
     """
 
     __repr__ = short_repr
@@ -28,6 +32,27 @@ class IKResult:
     pos_error: float | np.ndarray
     rot_error: float | np.ndarray
     reason: str | np.ndarray
+    solver: str | np.ndarray = ""
+
+    @classmethod
+    def make(cls, q, success, iterations, restarts, pos_error, rot_error, reason, solver):
+        """Return an IKResult from values already checked (the hot path: no field checks)."""
+        r = _new(cls)
+        _set(
+            r,
+            "__dict__",
+            {
+                "q": q,
+                "success": success,
+                "iterations": iterations,
+                "restarts": restarts,
+                "pos_error": pos_error,
+                "rot_error": rot_error,
+                "reason": reason,
+                "solver": solver,
+            },
+        )
+        return r
 
     def __bool__(self) -> bool:
         return bool(np.all(self.success))

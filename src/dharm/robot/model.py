@@ -313,39 +313,45 @@ class Robot:
         """
         return _link_transforms(self, q)
 
-    def ik(self, T, q0=None, *, warm_start=None, **options):
+    # fmt: off
+    def ik(self, T, q0=None, *, tol_pos: float = 1e-6, tol_rot: float = 1e-6, mask=None,
+           weights=None, joint_limits: bool = True, restarts: int = 50, seed: int = 0,
+           max_iterations: int = 30, time_budget: float | None = None, method: str = "auto",
+           warm_start=None):
         """Solve inverse kinematics for T_base_tool (4, 4) or a stack (..., 4, 4).
 
-        Levenberg–Marquardt with damping that grows with the error, random restarts
-        inside the limits. Options: tol_pos [m] = 1e-6, tol_rot [rad] = 1e-6, mask (6
-        booleans [x y z rx ry rz], base axes), weights (6,), joint_limits=True,
-        restarts=50, seed=0, max_iterations=30 (per descent), time_budget [s], method
-        "auto" (the closed form, nearest q0, for 6-axis arms that have one and a full-pose
-        target; numerical otherwise) | "numerical" | "analytic".
-        `q0` (n,) or (..., n); default the middle of the limits. `warm_start`: a
-        `dharm.learn.LearnedIK` trained on this arm; its proposal for (T, q0) is the first
-        seed, refined by the same verified solver.
+        Options: `dharm.ik.IKOptions`'s — tol_pos [m], tol_rot [rad], mask, weights,
+        joint_limits, restarts, seed, max_iterations, time_budget [s], method "auto" |
+        "analytic" | "numerical"; `robot.ik_solver(**options)` checks them once for many
+        calls. `q0` (n,) or (..., n): default the middle of the limits. `warm_start`: a
+        `dharm.learn.LearnedIK` whose proposal for (T, q0) is the first seed.
         Returns: IKResult (arrays for a stack), success verified by FK and the limits.
         """
-        from dharm.ik.numerical import IK_OPTIONS, solve_ik
+        from dharm.ik.front import options_of, solver_for
 
-        unknown = set(options) - IK_OPTIONS
-        if unknown:
-            raise InputError(
-                f"ik: unknown options {sorted(unknown)}; expected some of {sorted(IK_OPTIONS)}"
-            )
-        return solve_ik(self, T, q0, warm_start=warm_start, **options)
+        options = options_of(tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed,
+                             max_iterations, time_budget, method)
+        return solver_for(self, options).solve(T, q0, warm_start=warm_start)
 
-    def ik_all(self, T, q_ref=None, **options) -> np.ndarray:
+    def ik_solver(self, **options):
+        """Return a reusable `dharm.ik.IKSolver`: ``.solve(T, q0)`` is ``robot.ik(T, q0, **options)``."""
+        from dharm.ik.front import IKOptions, IKSolver
+
+        return IKSolver(self, IKOptions(**options))
+
+    def ik_all(self, T, q_ref=None, *, joint_weights=None, method: str = "auto",
+               seeds: int = 96, seed: int = 0, free_values=None, parameter: str = "q3"):
         """Return every distinct verified solution inside the limits, (k, n), nearest q_ref first.
 
         Closed form for 6R arms with a spherical wrist, UR-type arms and 7R S-R-S arms
-        (a sweep of the free joint J3, or `free_values`); multi-start search otherwise.
-        Options: joint_weights (n,), method "auto" | "analytic" | "numerical", seeds, seed.
+        (sweeping `parameter` "q3" or "psi" over `free_values`); else, or with method
+        "numerical", a search from `seeds` starts. See `dharm.ik.multi.ik_all`.
         """
         from dharm.ik.multi import ik_all
 
-        return ik_all(self, T, q_ref, **options)
+        return ik_all(self, T, q_ref, joint_weights=joint_weights, method=method, seeds=seeds,
+                      seed=seed, free_values=free_values, parameter=parameter)
+    # fmt: on
 
     def ik_path(self, T_seq, q0, **options):
         """Solve a pose sequence (N, 4, 4) from q0, each sample warm-started from the last.

@@ -28,6 +28,8 @@ ELBOW_SINGULAR = 4  # an elbow or inner angle is undetermined: a representative
 _CLAMP = 1e-12
 # Relative size under which a direction's xy part counts as zero (a singular angle).
 _TINY = 1e-12
+# Layout of a family's geo array: [length scale [m], family constants...].
+G_SCALE = 0
 
 
 # --------------------------------------------------------------------------- algebra

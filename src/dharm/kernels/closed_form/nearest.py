@@ -4,6 +4,7 @@ A revolute joint's reading can be shifted by whole turns without moving the arm,
 the distance to the reference is a sum over joints, so the nearest reading of each
 candidate is chosen joint by joint: the shift that lands inside the limits closest to
 the reference. This avoids listing every 2π copy (512 rows per pose on a UR arm).
+`types` (n,) is the chain's joint types (0: revolute).
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ from dharm.kernels._jit import njit
 TWO_PI = 2.0 * np.pi
 
 
-@njit(cache=True)
-def _nearest_into(raw, q0, qlim, revolute, out):
+@njit(cache=True, reads=("raw", "q0", "qlim", "types"))
+def _nearest_into(raw, q0, qlim, types, out):
     # Returns True when some candidate has a reading inside the limits; out gets the best.
     n = q0.shape[0]
     best = np.inf
@@ -27,7 +28,7 @@ def _nearest_into(raw, q0, qlim, revolute, out):
         ok = True
         for j in range(n):
             v = raw[r, j]
-            if revolute[j]:
+            if types[j] == 0:
                 # Start from the copy nearest q0, then step by whole turns into the limits.
                 v += TWO_PI * np.round((q0[j] - v) / TWO_PI)
                 if v > qlim[j, 1]:
@@ -47,21 +48,21 @@ def _nearest_into(raw, q0, qlim, revolute, out):
 
 
 @njit(cache=True)
-def nearest(raw, q0, qlim, revolute):
+def nearest(raw, q0, qlim, types):
     """Return (q (n,), found) for candidates raw (k, n)."""
     out = q0.copy()
-    found = _nearest_into(raw, q0, qlim, revolute, out)
+    found = _nearest_into(raw, q0, qlim, types, out)
     return out, found
 
 
 @njit(cache=True, parallel=True)
-def nearest_batch(raw, offsets, Q0, qlim, revolute):
+def nearest_batch(raw, offsets, Q0, qlim, types):
     """Return (Q (N, n), found (N,)) for packed candidates: target t owns raw[offsets[t]:offsets[t+1]]."""
     N = Q0.shape[0]
     Q = Q0.copy()
     found = np.zeros(N, dtype=np.bool_)
     for t in prange(N):
-        found[t] = _nearest_into(raw[offsets[t] : offsets[t + 1]], Q0[t], qlim, revolute, Q[t])
+        found[t] = _nearest_into(raw[offsets[t] : offsets[t + 1]], Q0[t], qlim, types, Q[t])
     return Q, found
 
 
