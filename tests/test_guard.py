@@ -448,3 +448,38 @@ def test_step_back_falls_back_to_the_elbow_alone(ur5):
 def test_bad_recovery_option(ur5):
     with pytest.raises(InputError, match="recovery"):
         Guard(ur5, recovery="panic")
+
+
+def test_options_record_gives_the_same_guard(ur5):
+    from dharm.motion.guard import GuardOptions
+    from dharm.singularity import State
+
+    options = GuardOptions(latency=0.002, freeze=("J6",), hysteresis=(0.01, 1.5))
+    a = Guard.from_options(ur5, options)
+    b = Guard(ur5, latency=0.002, freeze=["J6"], hysteresis=(0.01, 1.5))
+    assert a.options == b.options == options
+    v = np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
+    for j5 in (10.0, 1.0, 0.2, 3.0, 12.0):
+        sa, sb = a.step(ur5_at(j5), v, DT), b.step(ur5_at(j5), v, DT)
+        np.testing.assert_array_equal(sa.qd, sb.qd)
+        assert sa.state == sb.state and isinstance(sa.state, State)
+        assert sa.state == str(sa.state) and sa.state == State.of(str(sa.state))
+    with pytest.raises(AttributeError):
+        options.latency = 0.0  # frozen
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"latency": -1.0}, "latency"),
+        ({"recovery": "panic"}, "recovery"),
+        ({"freeze": "J6"}, "freeze"),
+    ],
+)
+def test_options_are_checked_without_a_robot(kwargs, match):
+    from dharm.motion.guard import GuardOptions
+
+    with pytest.raises(InputError, match=match):
+        GuardOptions(**kwargs)
+    with pytest.raises(InputError, match="GuardOptions"):
+        Guard.from_options(dharm.load("ur5"), kwargs)

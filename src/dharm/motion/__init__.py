@@ -1,7 +1,7 @@
 """Cartesian paths, look-ahead screening, replanning, tracking and the real-time guard."""
 
 from dharm.motion.blend import waypoints
-from dharm.motion.guard import Guard, GuardStep
+from dharm.motion.guard import Guard, GuardOptions, GuardStep
 from dharm.motion.path import Path, arc, concatenate, line
 from dharm.motion.replanning import ReplanResult, replan
 from dharm.motion.screening import ScreenReport, screen
@@ -9,6 +9,7 @@ from dharm.motion.tracking import Trajectory, track
 
 __all__ = [
     "Guard",
+    "GuardOptions",
     "GuardStep",
     "Path",
     "ReplanResult",

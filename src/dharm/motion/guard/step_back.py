@@ -27,8 +27,18 @@ STEP_BACK_TOL = 1e-6
 _ITERATIONS = 100
 # Position weight of the retreat solve [1/m]: 1 mm of position error costs like 1 rad.
 _POSITION_WEIGHT = 1000.0
-# Stands for "pick the elbow from the arm's layout" (a joint could be named anything).
-AUTO = object()
+
+
+class _Auto:
+    # Stands for "pick the elbow from the arm's layout" (a joint could be named anything).
+    __slots__ = ()
+
+    def __repr__(self) -> str:
+        return "AUTO"
+
+
+#: The default elbow: J4 on arms with 7 or more joints, else J3 (see `elbow_index`).
+AUTO = _Auto()
 
 
 @dataclass(frozen=True)
