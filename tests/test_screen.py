@@ -182,3 +182,17 @@ def test_a_nullspace_plan_is_what_the_check_executes():
     traj = result.trajectory
     assert traj.controller == "nullspace plan"
     assert traj.peak_pos_error <= 1e-6 and np.array_equal(traj.q, plan.q)
+
+
+def test_strategies_are_one_table_of_one_interface():
+    from dharm.motion.replanning import STRATEGIES, Strategy
+
+    assert list(STRATEGIES) == ["nullspace", "offset", "detour"]
+    for name, strategy in STRATEGIES.items():
+        assert isinstance(strategy, Strategy) and strategy.name == name
+    ur5, lwr4 = dharm.load("ur5"), dharm.load("lwr4")
+    assert STRATEGIES["nullspace"].unavailable(ur5) and not STRATEGIES["nullspace"].unavailable(
+        lwr4
+    )
+    with pytest.raises(dharm.InputError, match="strategy"):
+        replan(ur5, dharm.motion.line(np.eye(4), np.eye(4), 0.1), np.zeros(6), strategy="sideways")
