@@ -272,7 +272,28 @@ def test_escape_error_says_what_to_change(monkeypatch, capsys):
     code, _, err = run(
         monkeypatch, capsys, "escape", "ur5", "2", "0", "0", "0", "0", "0", "--from", q
     )
-    assert code == 2 and "from the tool pose at q_now" in err and "dharm fk" in err
+    assert code == 2 and "from T_target" in err and "dharm fk" in err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("dharm: error:")
+
+
+def test_escape_refuses_a_start_away_from_the_target(monkeypatch, capsys):
+    # The tool at --from is 60 mm from the target: no escape of 5 mm from there.
+    robot = dharm.load("ur5")
+    q = np.array([0.0, -1.2, 1.4, -1.6, 1e-3, 0.3])
+    T = robot.fk(q)
+    T[:3, 3] += [0.06, 0, 0]
+    xyz, rpy = dharm.se3.as_xyz_rpy(T)
+    args = [f"{v:.12f}" for v in (*xyz, *rpy)]
+    code, out, err = run(
+        monkeypatch, capsys, "escape", "ur5", *args, "--from", ",".join(map(str, q))
+    )
+    assert code == 2 and out == "" and "60 mm" in err and "T_target" in err
+    # Within the margin it runs.
+    T[:3, 3] -= [0.058, 0, 0]
+    xyz, rpy = dharm.se3.as_xyz_rpy(T)
+    args = [f"{v:.12f}" for v in (*xyz, *rpy)]
+    code, _, _ = run(monkeypatch, capsys, "escape", "ur5", *args, "--from", ",".join(map(str, q)))
+    assert code == 0
 
 
 def test_json_outputs_are_strict(monkeypatch, capsys):

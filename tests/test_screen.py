@@ -108,6 +108,23 @@ def test_escape_is_the_best_sample_and_honest():
     assert e.value > 0.99
 
 
+def test_escape_refuses_q_now_whose_tool_is_not_at_the_target():
+    robot = dharm.load("ur5")
+    q = np.array([0.0, -1.2, 1.4, -1.6, 1e-3, 0.3])
+    T = robot.fk(q)
+    far = T.copy()
+    far[:3, 3] += [0.06, 0, 0]  # 60 mm off: more than the 5 mm margin
+    with pytest.raises(dharm.InputError, match="60 mm") as info:
+        escape(robot, far, q, 0.005)
+    assert "q_now" in str(info.value) and "T_target" in str(info.value)
+    turned = T @ dharm.se3.pose(rpy=[0, 0, 0.2])  # the tool turned 0.2 rad
+    with pytest.raises(dharm.InputError, match="11.5°"):
+        escape(robot, turned, q, 0.005)
+    near = T.copy()
+    near[:3, 3] += [0.004, 0, 0]  # within the margin: the arm tracking a little behind
+    assert escape(robot, near, q, 0.005).reached.any()
+
+
 @pytest.mark.parametrize("name", ["lwr4", "iiwa14", "humanoid7"])
 def test_nullspace_escape_undoes_a_shoulder_alignment(name):
     robot = dharm.load(name)

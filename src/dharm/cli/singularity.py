@@ -167,7 +167,10 @@ def escape(
         ..., metavar="X Y Z ROLL PITCH YAW", help="Target tool pose."
     ),
     start: str = typer.Option(
-        ..., "--from", help="Current joint values, comma separated [rad, or deg with --deg; m]."
+        ...,
+        "--from",
+        help="Current joint values, comma separated [rad, or deg with --deg; m]: the arm "
+        "at the target pose (its tool within --margin of it).",
     ),
     margin: float = typer.Option(0.005, "--margin", help="Displacement of the tool [m]."),
     max_step: float = typer.Option(

@@ -39,17 +39,10 @@ class Escape:
     reached: np.ndarray
 
 
-def _why_unreached(robot, T, q_now, margin, sol, max_step) -> str:
-    # What to change when no displaced target was reached: the start, the target or the step.
-    from dharm.se3 import pose_error
-
-    pos, rot = pose_error(robot.fk(q_now), T)
+def _why_unreached(margin, sol, max_step) -> str:
+    # What to change when no displaced target was reached (q_now is at T_target, checked
+    # before): the step or the margin.
     head = f"escape: none of the {len(sol.q)} targets {margin:g} m around T_target was reached"
-    if pos > max(10 * margin, 0.01) or rot > 0.1:
-        return (
-            f"{head}: T_target is {pos:.3g} m and {rot:.3g} rad from the tool pose at q_now; "
-            "give the pose the arm is at (e.g. from `dharm fk` of q_now) or a q_now near T_target"
-        )
     if np.asarray(sol.success).any():
         return (
             f"{head} without a branch change: each solution moves some joint more than "
@@ -59,6 +52,28 @@ def _why_unreached(robot, T, q_now, margin, sol, max_step) -> str:
         f"{head}: IK from q_now failed in every direction (joint limits or the edge of the "
         f"workspace); try a smaller margin than {margin:g} m or move q_now off its limits"
     )
+
+
+#: q_now's tool may turn at most this far from T_target's orientation [rad].
+AT_TARGET_ROTATION = 0.05
+
+
+def _check_at_target(robot, T, q_now, margin) -> None:
+    # The escape moves the tool `margin` from T_target, starting from q_now: an arm
+    # whose tool is already farther than that from T_target is somewhere else, and its
+    # "escape" would be a move to T_target in disguise.
+    from dharm.se3 import pose_error
+
+    pos, rot = (float(x) for x in pose_error(robot.fk(q_now), T))
+    if pos > margin or rot > AT_TARGET_ROTATION:
+        p = robot.fk(q_now)[:3, 3]
+        raise InputError(
+            f"escape: the tool at q_now is {pos * 1e3:.3g} mm and {np.degrees(rot):.3g}° from "
+            f"T_target (at most margin = {margin * 1e3:g} mm and "
+            f"{np.degrees(AT_TARGET_ROTATION):.3g}° expected): T_target is the pose the arm is "
+            f"at, q_now its joint values; the tool at q_now is at "
+            f"[{p[0]:.4f}, {p[1]:.4f}, {p[2]:.4f}] m (`dharm fk` of q_now gives the whole pose)"
+        )
 
 
 def sphere_directions(n_azimuth: int = 24, n_polar: int = 12) -> np.ndarray:
@@ -92,6 +107,9 @@ def escape(
 ) -> Escape:
     """Return the tool displacement of length `margin` [m] that best restores distance.
 
+    T_target (4, 4) is the pose the arm is at (or tracking) and q_now (n,) its joint
+    values [rad, m]: the tool at q_now must lie within `margin` of T_target and turn at
+    most `AT_TARGET_ROTATION` from it, or InputError says where the tool is.
     Candidate targets are T_target moved by margin·d (orientation kept) for d on a sphere
     (`directions` = (azimuth, polar) counts or an (K, 3) array); each is solved by IK
     warm-started from q_now; the best by `measure` ("parallel_index": lowest P of the
@@ -124,6 +142,7 @@ def escape(
     T = check_pose(T_target, name="T_target")
     if T.shape != (4, 4):
         raise InputError(f"T_target: expected one pose (4, 4), got shape {T.shape}")
+    _check_at_target(robot, T, q_now, margin)
     targets = np.repeat(T[None], len(D), axis=0)
     targets[:, :3, 3] += margin * D
     sol = robot.ik(targets, q_now, restarts=0, max_iterations=200)
@@ -133,7 +152,7 @@ def escape(
     now = measures(robot, q_now, joints=joints)
     value_now = float(_score(now, measure))
     if not reached.any():
-        raise InputError(_why_unreached(robot, T, q_now, margin, sol, max_step))
+        raise InputError(_why_unreached(margin, sol, max_step))
     best = int(np.argmax(score))
     m_best = measures(robot, sol.q[best], joints=joints)
     sign = -1.0 if measure == "parallel_index" else 1.0
