@@ -173,7 +173,7 @@ def to_dh(robot, convention="standard"):
         base=D[0],
         tool=tool,
         name=robot.name,
-        watched=robot.watched,
+        watched=robot.watched_declared,  # found pairs are found again, not declared
         description=robot.description,
         source=robot.source,
     )
@@ -199,7 +199,8 @@ def line_rows(robot) -> np.ndarray:
 def rebuild(robot, *, rows=None, directions=None, base=None, tool=None):
     """Return the DH robot `robot` with some of its table, directions, base or tool replaced.
 
-    Names, types, limits, speeds, watched pairs and description are kept.
+    Names, types, limits, speeds, declared watched pairs and description are kept;
+    pairs found from the geometry are found again on the copy (its geometry may differ).
     """
     return Robot.from_dh(
         robot.dh.rows if rows is None else rows,
@@ -212,7 +213,7 @@ def rebuild(robot, *, rows=None, directions=None, base=None, tool=None):
         base=robot.base if base is None else base,
         tool=robot.tool if tool is None else tool,
         name=robot.name,
-        watched=robot.watched,
+        watched=robot.watched_declared,  # found pairs are found again, not declared
         description=robot.description,
         source=robot.source,
     )

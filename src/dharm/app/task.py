@@ -325,7 +325,9 @@ def _renamed(robot: Robot, names, at: Where) -> Robot:
             f"got {shown(names)}",
         )
     rename = dict(zip(robot.joint_names, names, strict=True))
-    watched = tuple(tuple(rename[j] for j in g) for g in robot.watched)
+    # Declared pairs follow the names; found ones are found again (and stay "found").
+    declared = robot.watched_declared
+    watched = None if declared is None else tuple(tuple(rename[j] for j in g) for g in declared)
     return robot.replace(joint_names=tuple(names), watched=watched)
 
 
