@@ -276,6 +276,22 @@ def test_escape_error_says_what_to_change(monkeypatch, capsys):
     assert len(err.strip().splitlines()) == 1 and err.startswith("dharm: error:")
 
 
+@pytest.mark.parametrize("pitch", [90.0, -90.0])
+def test_fk_at_gimbal_lock_prints_roll_zero_and_says_so(monkeypatch, capsys, pitch):
+    robot = dharm.load("ur5")
+    T = dharm.se3.pose([0.4, 0.1, 0.3], rpy=[20.0, pitch, 30.0], degrees=True)
+    q = robot.ik(T, restarts=10, seed=0).q
+    args = [f"{np.degrees(v):.12f}" for v in q]
+    code, out, _ = run(monkeypatch, capsys, "fk", "ur5", *args, "--deg")
+    assert code == 0
+    rpy = [float(v) for v in out.splitlines()[1].split()[2:]]
+    assert rpy[0] == 0.0 and abs(rpy[1] - pitch) < 1e-6
+    assert abs(rpy[2] - (30.0 - np.sign(pitch) * 20.0)) < 1e-6
+    assert "gimbal lock" in out and ("yaw − roll" if pitch > 0 else "yaw + roll") in out
+    code, out, _ = run(monkeypatch, capsys, "fk", "ur5", *args, "--deg", "--json")
+    assert json.loads(out)["gimbal_lock"] is True
+
+
 def test_escape_refuses_a_start_away_from_the_target(monkeypatch, capsys):
     # The tool at --from is 60 mm from the target: no escape of 5 mm from there.
     robot = dharm.load("ur5")

@@ -223,6 +223,25 @@ def test_as_xyz_rpy_is_exact_near_gimbal_lock(sign, off):
     assert abs(rpy[1]) <= math.pi / 2
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_as_xyz_rpy_at_gimbal_lock_folds_roll_into_yaw(sign):
+    # FK leaves rounding noise in R's first column at pitch ±90°; the split of the one
+    # turn between roll and yaw followed it (roll 144.9°, yaw 154.9° for a turn of 10°).
+    T = se3.pose([0.1, 0.2, 0.3], rpy=[20.0, sign * 90.0, 30.0], degrees=True)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        noisy = T.copy()
+        noisy[:2, 0] = rng.normal(scale=1e-15, size=2)
+        _, rpy = se3.as_xyz_rpy(noisy, degrees=True)
+        assert rpy[0] == 0.0 and rpy[1] == pytest.approx(sign * 90.0, abs=1e-9)
+        assert rpy[2] == pytest.approx(30.0 - sign * 20.0, abs=1e-9)
+        np.testing.assert_allclose(se3.pose(rpy=rpy, degrees=True)[:3, :3], T[:3, :3], atol=1e-12)
+    # A looser tolerance folds a pitch that only reads as 90° too.
+    near = se3.pose(rpy=[20.0, sign * (90.0 - 1e-8), 30.0], degrees=True)
+    assert se3.as_xyz_rpy(near, degrees=True)[1][0] == pytest.approx(20.0, abs=1e-3)
+    assert se3.as_xyz_rpy(near, degrees=True, gimbal_lock=1e-8)[1][0] == 0.0
+
+
 @SETTINGS
 @given(XYZ, QUAT)
 def test_as_quat_inverts_pose(xyz, quat):

@@ -14,6 +14,8 @@ from dharm.errors import InputError, PoseError, ShapeError
 
 #: Tolerance on orthonormality and the last row when checking a pose.
 POSE_TOLERANCE = 1e-6
+#: cos(pitch) at most this: `as_xyz_rpy` takes the pose for gimbal lock (roll 0) [-].
+GIMBAL_LOCK = 1e-12
 
 
 def _rotation():
@@ -178,22 +180,33 @@ def _embed_rotation(R: np.ndarray) -> np.ndarray:
     return T
 
 
-def as_xyz_rpy(T, *, degrees: bool = False) -> tuple[np.ndarray, np.ndarray]:
+def as_xyz_rpy(
+    T, *, degrees: bool = False, gimbal_lock: float = GIMBAL_LOCK
+) -> tuple[np.ndarray, np.ndarray]:
     """Return (xyz [m], rpy [rad or deg]) of a pose or stack of poses (..., 4, 4).
 
     Yaw and pitch come from the first column of R and roll from what is left of R after
-    removing them, so ``pose(xyz, rpy=rpy)`` rebuilds R to rounding everywhere, also at
-    pitch = ±90° (there yaw takes the whole turn about z and roll is 0).
+    removing them, so ``pose(xyz, rpy=rpy)`` rebuilds R to rounding everywhere. At pitch
+    ±90° (gimbal lock) roll and yaw turn about one axis and only their difference (or
+    sum) is defined: where cos(pitch) ≤ `gimbal_lock` [-], roll is 0 and yaw takes the
+    whole turn (without this the split follows rounding noise: roll 144.9°, yaw 154.9°
+    for one turn of 10°). The rebuilt R is then off by at most about `gimbal_lock`.
     """
     a = check_pose(T)
     R = a[..., :3, :3]
     yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
-    pitch = np.arctan2(-R[..., 2, 0], np.hypot(R[..., 0, 0], R[..., 1, 0]))
+    cos_pitch = np.hypot(R[..., 0, 0], R[..., 1, 0])
+    pitch = np.arctan2(-R[..., 2, 0], cos_pitch)
     cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
     # Rx(roll) = Ry(pitch)ᵀ Rz(yaw)ᵀ R: read roll from its second column.
     r11 = -sy * R[..., 0, 1] + cy * R[..., 1, 1]
     r21 = sp * (cy * R[..., 0, 1] + sy * R[..., 1, 1]) + cp * R[..., 2, 1]
     roll = np.arctan2(r21, r11)
+    # At the lock R's second column is Rz(yaw - roll·sin(pitch)) [0, 1, 0]: with roll 0,
+    # yaw is read from it.
+    locked = cos_pitch <= gimbal_lock
+    roll = np.where(locked, 0.0, roll)
+    yaw = np.where(locked, np.arctan2(-R[..., 0, 1], R[..., 1, 1]), yaw)
     rpy = np.stack([roll, pitch, yaw], axis=-1)
     return a[..., :3, 3].copy(), np.degrees(rpy) if degrees else rpy
 

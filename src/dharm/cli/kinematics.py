@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import numpy as np
 import typer
 
 from dharm.cli._common import app, joints_option, print_json, robot_at, target_pose
 from dharm.cli.options import DEG, JSON, NUMBERS, ROBOT, TIP, Q
+
+#: cos(pitch) below which `dharm fk` prints a pose as gimbal lock: its pitch reads
+#: ±90.000000° at six decimals (in degrees or radians).
+PRINTED_LOCK = 1e-8
 
 
 @app.command(context_settings=NUMBERS)
@@ -21,10 +26,14 @@ def fk(
 
     r, qv = robot_at(robot, q, deg, tip)
     T = r.fk(qv)
-    xyz, rpy = as_xyz_rpy(T, degrees=deg)
+    # A pitch that prints as ±90.000000° is gimbal lock for the reader: roll folded into
+    # yaw, and said so (otherwise the split of one turn follows rounding noise).
+    xyz, rpy = as_xyz_rpy(T, degrees=deg, gimbal_lock=PRINTED_LOCK)
+    locked = bool(np.hypot(T[0, 0], T[1, 0]) <= PRINTED_LOCK)
     if as_json:
         out = {"robot": r.name, "q": qv.tolist(), "T_base_tool": T.tolist(), "xyz": xyz.tolist()}
         out["rpy_deg" if deg else "rpy"] = rpy.tolist()
+        out["gimbal_lock"] = locked
         out["quat_xyzw"] = as_quat(T).tolist()
         print_json(out)
         return
@@ -32,6 +41,12 @@ def fk(
     # Adding 0.0 turns -0.0 into 0.0 so the printout shows no "-0.000000".
     print(f"xyz [m]     {xyz[0] + 0.0: .6f} {xyz[1] + 0.0: .6f} {xyz[2] + 0.0: .6f}")
     print(f"rpy [{unit}]   {rpy[0] + 0.0: .6f} {rpy[1] + 0.0: .6f} {rpy[2] + 0.0: .6f}")
+    if locked:
+        turn = "yaw − roll" if rpy[1] > 0 else "yaw + roll"
+        print(
+            f"  gimbal lock (pitch {'+' if rpy[1] > 0 else '-'}90°): roll and yaw turn about "
+            f"one axis, only {turn} is defined; shown with roll = 0"
+        )
     print("T_base_tool")
     for row in T + 0.0:
         print("  " + " ".join(f"{v: .9f}" for v in row))
