@@ -15,7 +15,7 @@ HERE = pathlib.Path(__file__).parent
 PAGES = {
     "dharm": "The package: models, kinematics, measures, the main job's entry points, errors.",
     "dharm.se3": "Pose helpers at the API edge (rotations by scipy).",
-    "dharm.ik": "Inverse kinematics results.",
+    "dharm.ik": "Inverse kinematics: options, the reusable solver, methods, results.",
     "dharm.singularity": "Measures, the parallel index, maps, escapes and the catalogue.",
     "dharm.motion": "Paths, screening, replanning, tracking and the real-time guard.",
     "dharm.app": "Task files, the check pipeline and its judge, reports, fleets.",

@@ -8,6 +8,7 @@ a subclass and one line in `dharm.ik.methods.METHODS`.
 
 from __future__ import annotations
 
+import weakref
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import ClassVar
@@ -43,8 +44,14 @@ class IKMethod(ABC):
     name: ClassVar[str]
 
     def __init__(self, robot, options: IKOptions):
-        self.robot = robot
+        # Weak: a method cached for `robot.ik` calls must not keep its robot alive.
+        self._robot = weakref.ref(robot)
         self.options = options
+
+    @property
+    def robot(self):
+        """The robot this method was prepared for."""
+        return self._robot()
 
     @classmethod
     def unsuitable(cls, robot, options: IKOptions) -> str:

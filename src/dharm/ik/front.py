@@ -30,10 +30,13 @@ class IKSolver:
     ``robot.ik(T, q0, **options)``.
     """
 
-    def __init__(self, robot, options: IKOptions = DEFAULT):
+    def __init__(self, robot, options: IKOptions = DEFAULT, *, _cached: bool = False):
         if not isinstance(options, IKOptions):
             raise InputError(f"options: expected an IKOptions, got {type(options).__name__}")
-        self.robot = robot
+        # A solver cached for `robot.ik` calls holds its robot weakly (the cache must not
+        # keep robots alive); one handed to a user holds it.
+        self._robot = weakref.ref(robot)
+        self._keep = None if _cached else robot
         self.options = options
         method = options.method
         if method == "auto":
@@ -49,6 +52,11 @@ class IKSolver:
         q_mid.flags.writeable = False
         self._q_mid = q_mid
         self.method = method
+
+    @property
+    def robot(self):
+        """The robot this solver solves for."""
+        return self._robot()
 
     def __repr__(self) -> str:
         return f"IKSolver({self.robot.name}, method={self.method!r}, {self.options!r})"
@@ -175,20 +183,25 @@ def _warm_start(robot, model, T, q0):
 
 
 # Solvers made by `robot.ik` calls, per robot and options: a repeated call reuses one.
-_SOLVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+# Keyed by id(robot) (a dict lookup, cheaper than a WeakKeyDictionary's); the weak
+# reference tells a live robot from a dead one whose id was reused, and its callback
+# drops the entry.
+_SOLVERS: dict = {}
 _PER_ROBOT = 16
 
 
 def solver_for(robot, options: IKOptions = DEFAULT) -> IKSolver:
     """Return the cached `IKSolver` of (robot, options), made on first use."""
-    per = _SOLVERS.get(robot)
-    if per is None:
-        per = _SOLVERS[robot] = {}
+    entry = _SOLVERS.get(id(robot))
+    if entry is None or entry[0]() is not robot:
+        key = id(robot)
+        entry = _SOLVERS[key] = (weakref.ref(robot, lambda _, key=key: _SOLVERS.pop(key, None)), {})
+    per = entry[1]
     s = per.get(options)
     if s is None:
         if len(per) >= _PER_ROBOT:
             per.pop(next(iter(per)))
-        s = per[options] = IKSolver(robot, options)
+        s = per[options] = IKSolver(robot, options, _cached=True)
     return s
 
 

@@ -43,32 +43,48 @@ class Numerical(IKMethod):
         self._args = (robot.qlim, self._w, o.tol_pos, o.tol_rot, o.max_iterations)
         self._seed = np.uint64(o.seed)
         self._converged = k.CONVERGED
+        self._non_finite = k.NON_FINITE
+        # One compiled call per target when no time budget splits the restarts in rounds.
+        from dharm.kernels import ik_entry
+
+        self._one = ik_entry.solve_one
+        self._p, self._ip = ik_entry.pack(
+            robot.F, robot.qlim, self._w, o.tol_pos, o.tol_rot, robot.reach, POSE_TOLERANCE,
+            o.max_iterations, o.restarts, o.joint_limits, o.seed,
+        )  # fmt: skip
+        self._types = robot.joint_codes
+        self._n = robot.n
 
     def _deadline(self):
         b = self.options.time_budget
         return None if b is None else time.perf_counter() + b
 
     def solve_one(self, T, q0) -> IKResult | None:
-        if self._k.pose_status(T, POSE_TOLERANCE) != 0:
-            return None  # refused: the front end's checks explain
-        deadline = self._deadline()
-        q, st = self._rounds_one(T, q0, deadline)
-        if st[S_STATUS] == self._k.NON_FINITE:
-            return None
         o = self.options
+        if o.time_budget is None:
+            n = self._n
+            out = np.empty(n + 8)
+            self._one(self._p, self._ip, self._types, T, q0, out)
+            q, st = out[:n], out[n:]
+            deadline = None
+        else:
+            if self._k.pose_status(T, POSE_TOLERANCE) != 0:
+                return None  # refused: the front end's checks explain
+            deadline = self._deadline()
+            q, st = self._rounds_one(T, q0, deadline)
         s = st.tolist()  # Python floats: cheaper than numpy scalars for one target
+        if s[S_STATUS] == self._non_finite:
+            return None  # refused (T not a pose, q0 not finite): the front end's checks explain
         ok = (
             s[S_MPOS] <= o.tol_pos
             and s[S_MROT] <= o.tol_rot
             and (s[S_INSIDE] > 0 or not o.joint_limits)
         )
-        reason = ""
-        if not ok:
-            ran_out = deadline is not None and time.perf_counter() >= deadline
-            q, st, reason = self._diagnose(T, q, st, ran_out)
-            ok = not reason
-            s = st.tolist()
-        return self.result(q, s, ok, reason)
+        if ok:
+            return self.result(q, s, True)
+        ran_out = deadline is not None and time.perf_counter() >= deadline
+        q, st, reason = self._diagnose(T, q.copy(), st.copy(), ran_out)
+        return self.result(q, st.tolist(), not reason, reason)
 
     def _diagnose(self, T, q, st, ran_out):
         o = self.options
