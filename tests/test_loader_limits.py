@@ -119,6 +119,22 @@ def test_magnitudes_that_cannot_be_a_robot_are_refused(tmp_path, old, new, words
     assert words in _refused(tmp_path, "huge.yaml", GOOD_ROBOT.replace(old, new, 1))
 
 
+@pytest.mark.parametrize("number", ["1_0", "0_.3", "010", "0x10", "0b11", "1:30"])
+def test_yaml_1_1_number_forms_are_not_read_as_numbers(tmp_path, number):
+    # YAML 1.1 reads 1_0 as 10 (a 10 m link), 010 as 8, 1:30 as 90: all refused by name.
+    text = _refused(tmp_path, "forms.yaml", GOOD_ROBOT.replace("d: 0.3", f"d: {number}", 1))
+    assert "joints row 1, d" in text and repr(number) in text
+
+
+def test_json_number_forms_still_load(tmp_path):
+    doc = GOOD_ROBOT.replace("d: 0.3", "d: 3e-1", 1).replace("a: 0.4", "a: .4", 1)
+    path = tmp_path / "ok.yaml"
+    path.write_text(doc.replace("limits: [-170, 170]", "limits: [-1.7E+2, +170]"))
+    robot = dharm.load(path)
+    assert robot.dh.rows[0, 1] == 0.3 and robot.dh.rows[1, 2] == 0.4
+    assert np.allclose(np.degrees(robot.qlim), [[-170, 170]] * 3)
+
+
 def test_a_tool_at_1e308_is_refused(tmp_path):
     doc = GOOD_ROBOT + "tool: {xyz: [1e308, 0, 0]}\n"
     assert "tool.xyz[0]" in _refused(tmp_path, "tool.yaml", doc)

@@ -27,13 +27,27 @@ def unique_key_loader():
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
-    # YAML 1.1 reads 1e-3 (no dot) as text; engineers write it as a number.
-    UniqueKeyLoader.add_implicit_resolver(
-        "tag:yaml.org,2002:float",
-        re.compile(r"^[-+]?[0-9]+(?:\.[0-9]*)?[eE][-+]?[0-9]+$"),
-        list("-+0123456789"),
-    )
+    # Numbers as JSON writes them, nothing else: YAML 1.1 also reads 1_0 as 10, 010 as
+    # 8, 0x1f, 0b11 and 1:30 (90) as integers and 1_0.5 as a float, silent surprises in
+    # a robot file; those stay text, which the field reader refuses by name. YAML 1.1
+    # reads 1e-3 (no dot) as text; engineers write it as a number.
+    number_tags = (_INT, _FLOAT)
+    UniqueKeyLoader.yaml_implicit_resolvers = {
+        first: [(tag, rx) for tag, rx in pairs if tag not in number_tags]
+        for first, pairs in yaml.SafeLoader.yaml_implicit_resolvers.items()
+    }
+    UniqueKeyLoader.add_implicit_resolver(_INT, _STRICT_INT, list("-+0123456789"))
+    UniqueKeyLoader.add_implicit_resolver(_FLOAT, _STRICT_FLOAT, list("-+0123456789."))
+    UniqueKeyLoader.add_implicit_resolver(_FLOAT, _SPECIAL_FLOAT, list("-+."))
     return UniqueKeyLoader
+
+
+_INT, _FLOAT = "tag:yaml.org,2002:int", "tag:yaml.org,2002:float"
+_STRICT_INT = re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$")
+_STRICT_FLOAT = re.compile(
+    r"^[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(?=[eE]))(?:[eE][-+]?[0-9]+)?$"
+)
+_SPECIAL_FLOAT = re.compile(r"^(?:[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
 
 
 #: Largest robot or task file read [bytes].
