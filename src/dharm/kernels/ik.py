@@ -1,37 +1,30 @@
-"""Numerical inverse kinematics: Levenberg–Marquardt over the canonical chain (numba).
+"""Numerical inverse kinematics: restarts of the one Levenberg–Marquardt descent (numba).
 
-The step solves (Jᵀ W J + λ I) dq = Jᵀ W e with e = [p* − p; log(R* Rᵀ)] in the base
-frame and λ = μ · E + λ_min, E = ½ eᵀ W e: large far from the target (a short,
-gradient-like step that does not whip near a singularity) and vanishing at the target
-(Gauss–Newton's fast convergence). μ adapts: halved after a step that lowers E,
-quadrupled after one that does not (the step is then rejected). Joint limits are
-enforced by wrapping revolute joints by 2π where that lands inside, else clamping.
+Each attempt runs `dharm.kernels.lm.descend`; the answer is verified by a fresh FK.
 A restart draws q uniformly inside the limits from a per-target splitmix64 stream, so
 results do not depend on thread scheduling.
 """
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import prange
 
 from dharm.kernels._jit import njit
-from dharm.kernels.chain import _fk_into, _jacobian_into
-from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
+from dharm.kernels.chain import _fk_into
+from dharm.kernels.linalg import cholesky_solve as _cholesky_solve  # noqa: F401 (control)
 from dharm.kernels.linalg import masked_errors as _masked_errors
 from dharm.kernels.linalg import pose_residual
+from dharm.kernels.lm import (
+    _pose_jacobian,  # noqa: F401 (control, until it switches)
+    descend,
+)
+from dharm.kernels.lm import limit as _limit
+from dharm.kernels.lm import workspace as _workspace
 
 TWO_PI = 2.0 * np.pi
-LAMBDA_MIN = 1e-10
-
-#: Stall test: every STALL_WINDOW iterations the error must have dropped below
-#: STALL_RATIO times its value at the last test, or the descent gives up.
-STALL_WINDOW = 6
-STALL_RATIO = 0.3
-#: A descent whose |Δp| + angle is below POLISH_BELOW [m + rad] may run POLISH_FACTOR
-#: times the iteration budget.
-POLISH_BELOW = 1e-3
-POLISH_FACTOR = 4
 
 # Status codes returned with every solve.
 CONVERGED = 0
@@ -49,135 +42,14 @@ def _splitmix(state):
     return state, (z >> np.uint64(11)) * (1.0 / 9007199254740992.0)
 
 
-@njit(cache=True, inline="always")
-def _pose_jacobian(F, types, q, A_out, J):
-    # Tool pose into A_out (3x4) and the world Jacobian into J, in one pass.
-    A = _jacobian_into(F, types, q, J, False)
-    for r in range(3):
-        for c in range(4):
-            A_out[r, c] = A[4 * r + c]
-
-
-@njit(cache=True, inline="always")
-def _limit(q, lo, hi, revolute):
-    if q >= lo and q <= hi:
-        return q
-    if revolute:
-        # Wrap by whole turns when that lands inside the limits.
-        k = np.floor((q - lo) / TWO_PI)
-        w = q - k * TWO_PI
-        if w >= lo and w <= hi:
-            return w
-    return min(max(q, lo), hi)
-
-
 @njit(cache=True, reads=("F", "types", "T", "qlim", "w"))
 def _descend(F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits, work):
-    """Run LM from q (updated in place); return (iterations, |Δp|, angle, converged)."""
-    n = types.shape[0]
-    A, J, e, e_new, H, g, dq, q_new, A_new, H0, gf, free, J_new = work
-    _pose_jacobian(F, types, q, A, J)
-    pos, ang = pose_residual(T, A, e)
-    E = 0.0
-    for r in range(6):
-        E += 0.5 * w[r] * e[r] * e[r]
-    mu = 0.1
-    it = 0
-    E_check = E
-    # Close to the target (near a singularity convergence turns linear) the descent is
-    # polished for up to POLISH_FACTOR times the budget instead of being restarted.
-    while it < max_iter or (it < POLISH_FACTOR * max_iter and pos + ang < POLISH_BELOW):
-        mp, mr = _masked_errors(e, w)
-        if mp <= tol_pos and mr <= tol_rot:
-            return it, pos, ang, True
-        if it > 0 and it % STALL_WINDOW == 0:
-            # A descent whose error has not fallen below STALL_RATIO of its value a window
-            # ago is caught in a local minimum or against a limit: a restart is cheaper.
-            if E > STALL_RATIO * E_check and pos + ang > POLISH_BELOW:
-                break
-            E_check = E
-        it += 1
-        lam = mu * E + LAMBDA_MIN
-        for i in range(n):
-            s = 0.0
-            for r in range(6):
-                s += J[r, i] * w[r] * e[r]
-            g[i] = s
-            for j in range(i + 1):
-                h = 0.0
-                for r in range(6):
-                    h += J[r, i] * w[r] * J[r, j]
-                H0[i, j] = h
-                H0[j, i] = h
-            H0[i, i] += lam
-        # Active set: a joint resting on a limit whose step points outwards is held
-        # still and the step re-solved for the others (clamping alone stalls there).
-        for i in range(n):
-            free[i] = True
-        solved = False
-        for _ in range(3):
-            for i in range(n):
-                for j in range(n):
-                    H[i, j] = H0[i, j] if (free[i] and free[j]) else (1.0 if i == j else 0.0)
-                gf[i] = g[i] if free[i] else 0.0
-            solved = _cholesky_solve(H, gf, n, dq)
-            if not solved or not limits:
-                break
-            changed = False
-            for i in range(n):
-                if free[i] and (
-                    (q[i] <= qlim[i, 0] and dq[i] < 0.0) or (q[i] >= qlim[i, 1] and dq[i] > 0.0)
-                ):
-                    free[i] = False
-                    changed = True
-            if not changed:
-                break
-        if not solved:
-            mu *= 4.0
-            continue
-        for i in range(n):
-            v = q[i] + dq[i]
-            q_new[i] = _limit(v, qlim[i, 0], qlim[i, 1], types[i] == 0) if limits else v
-        # The trial's Jacobian is computed with its pose: most trials are accepted.
-        _pose_jacobian(F, types, q_new, A_new, J_new)
-        pos_new, ang_new = pose_residual(T, A_new, e_new)
-        E_new = 0.0
-        for r in range(6):
-            E_new += 0.5 * w[r] * e_new[r] * e_new[r]
-        if E_new < E:
-            for i in range(n):
-                q[i] = q_new[i]
-            E = E_new
-            pos, ang = pos_new, ang_new
-            J, J_new = J_new, J
-            A, A_new = A_new, A
-            e, e_new = e_new, e
-            mu = max(mu * 0.5, 1e-6)
-        else:
-            mu *= 4.0
-            if mu > 1e8:
-                break  # stuck: a local minimum or a limit; let a restart try
-    mp, mr = _masked_errors(e, w)
-    return it, pos, ang, mp <= tol_pos and mr <= tol_rot
+    """`dharm.kernels.lm.descend` with no joint held (the closed-form polish calls it).
 
-
-@njit(cache=True, inline="always")
-def _workspace(n):
-    return (
-        np.empty((3, 4)),
-        np.empty((6, n)),
-        np.empty(6),
-        np.empty(6),
-        np.empty((n, n)),
-        np.empty(n),
-        np.empty(n),
-        np.empty(n),
-        np.empty((3, 4)),
-        np.empty((n, n)),
-        np.empty(n),
-        np.empty(n, dtype=np.bool_),
-        np.empty((6, n)),
-    )
+    Deprecated: call `lm.descend` with a `held` mask.
+    """
+    held = np.zeros(q.shape[0], dtype=np.bool_)
+    return descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work)
 
 
 # Inlined into its one caller, `_solve_verified`: one compiled function fewer.
@@ -205,11 +77,11 @@ def _solve_into(
         q_out[i] = q0[i]  # never leave q_out uninitialised, even when refusing to start
     for r in range(4):
         for c in range(4):
-            if not np.isfinite(T[r, c]):
+            if not math.isfinite(T[r, c]):
                 stats[4] = NON_FINITE
                 return
     for i in range(n):
-        if not np.isfinite(q0[i]):
+        if not math.isfinite(q0[i]):
             stats[4] = NON_FINITE
             return
     # A target beyond the reach bound cannot be met: one descent finds the closest pose,
@@ -217,9 +89,10 @@ def _solve_into(
     dx = T[0, 3] - F[0, 0, 3]
     dy = T[1, 3] - F[0, 1, 3]
     dz = T[2, 3] - F[0, 2, 3]
-    if w[0] > 0.0 and w[1] > 0.0 and w[2] > 0.0 and np.sqrt(dx * dx + dy * dy + dz * dz) > reach:
+    if w[0] > 0.0 and w[1] > 0.0 and w[2] > 0.0 and math.sqrt(dx * dx + dy * dy + dz * dz) > reach:
         restarts = 0
     work = _workspace(n)
+    held = np.zeros(n, dtype=np.bool_)
     q = np.empty(n)
     best = np.empty(n)
     for i in range(n):
@@ -246,8 +119,8 @@ def _solve_into(
         # joints into them by whole turns: clamping can trap a descent against a limit
         # that a free descent walks around.
         free = limits and attempt % 2 == 1
-        it, pos, ang, ok = _descend(
-            F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits and not free, work
+        it, pos, ang, ok = descend(
+            F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits and not free, work
         )
         total += it
         if free:
@@ -261,9 +134,9 @@ def _solve_into(
             if not inside:
                 continue  # the free solution needs a joint outside its limits
         score = pos + ang
-        finite = np.isfinite(score)
+        finite = math.isfinite(score)
         for i in range(n):
-            if not np.isfinite(q[i]):
+            if not math.isfinite(q[i]):
                 finite = False
         if finite and (ok or score < best_E):
             best_E = score
@@ -355,7 +228,7 @@ def pose_status(T, tol):
     """Return 0 when T (4, 4) is a finite homogeneous transform to tol, else a code > 0."""
     for r in range(4):
         for c in range(4):
-            if not np.isfinite(T[r, c]):
+            if not math.isfinite(T[r, c]):
                 return 1
     if abs(T[3, 0]) > tol or abs(T[3, 1]) > tol or abs(T[3, 2]) > tol or abs(T[3, 3] - 1.0) > tol:
         return 2

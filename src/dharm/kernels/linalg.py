@@ -22,6 +22,8 @@ Units: whatever the caller's arrays carry (Jacobians: linear rows [m/rad], angul
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from dharm.kernels._jit import njit
@@ -61,10 +63,10 @@ def _rotation(a, b, g, floor2):
         return 0.0, 1.0, 0.0, busy
     # The smaller of the two angles that zero g (|t| <= 1), for stability.
     zeta = (b - a) / (2.0 * g)
-    t = 1.0 / (abs(zeta) + np.sqrt(1.0 + zeta * zeta))
+    t = 1.0 / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
     if zeta < 0.0:
         t = -t
-    c = 1.0 / np.sqrt(1.0 + t * t)
+    c = 1.0 / math.sqrt(1.0 + t * t)
     return t, c, c * t, busy
 
 
@@ -205,9 +207,9 @@ def cholesky(H, n):
         s = H[j, j]
         for k in range(j):
             s -= H[j, k] * H[j, k]
-        if s <= 0.0 or not np.isfinite(s):
+        if s <= 0.0 or not math.isfinite(s):
             return False
-        d = np.sqrt(s)
+        d = math.sqrt(s)
         H[j, j] = d
         for i in range(j + 1, n):
             t = H[i, j]
@@ -282,9 +284,9 @@ def pose_residual(T, A, e):
     sx = d21 - d12
     sy = d02 - d20
     sz = d10 - d01
-    s = 0.5 * np.sqrt(sx * sx + sy * sy + sz * sz)
+    s = 0.5 * math.sqrt(sx * sx + sy * sy + sz * sz)
     c = 0.5 * (d00 + d11 + d22 - 1.0)
-    angle = np.arctan2(s, c)
+    angle = math.atan2(s, c)
     if s > 1e-8 or c > 0.0:
         # θ / sin θ, with its limit 1 at θ = 0.
         k = 0.5 * angle / s if s > 1e-300 else 0.5
@@ -293,22 +295,22 @@ def pose_residual(T, A, e):
         e[5] = k * sz
     else:
         # θ near π: the axis from the diagonal of (D + I) / 2 = a aᵀ.
-        ax = np.sqrt(max(0.0, 0.5 * (d00 + 1.0)))
-        ay = np.sqrt(max(0.0, 0.5 * (d11 + 1.0)))
-        az = np.sqrt(max(0.0, 0.5 * (d22 + 1.0)))
+        ax = math.sqrt(max(0.0, 0.5 * (d00 + 1.0)))
+        ay = math.sqrt(max(0.0, 0.5 * (d11 + 1.0)))
+        az = math.sqrt(max(0.0, 0.5 * (d22 + 1.0)))
         if ax >= ay and ax >= az:
-            ay = np.copysign(ay, d01 + d10)
-            az = np.copysign(az, d02 + d20)
+            ay = math.copysign(ay, d01 + d10)
+            az = math.copysign(az, d02 + d20)
         elif ay >= az:
-            ax = np.copysign(ax, d01 + d10)
-            az = np.copysign(az, d12 + d21)
+            ax = math.copysign(ax, d01 + d10)
+            az = math.copysign(az, d12 + d21)
         else:
-            ax = np.copysign(ax, d02 + d20)
-            ay = np.copysign(ay, d12 + d21)
+            ax = math.copysign(ax, d02 + d20)
+            ay = math.copysign(ay, d12 + d21)
         e[3] = angle * ax
         e[4] = angle * ay
         e[5] = angle * az
-    return np.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), angle
+    return math.sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]), angle
 
 
 @njit(cache=True, inline="always")
@@ -321,4 +323,4 @@ def masked_errors(e, w):
             pe += e[r] * e[r]
         if w[3 + r] > 0.0:
             re += e[3 + r] * e[3 + r]
-    return np.sqrt(pe), np.sqrt(re)
+    return math.sqrt(pe), math.sqrt(re)
