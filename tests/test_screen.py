@@ -213,3 +213,23 @@ def test_strategies_are_one_table_of_one_interface():
     )
     with pytest.raises(dharm.InputError, match="strategy"):
         replan(ur5, dharm.motion.line(np.eye(4), np.eye(4), 0.1), np.zeros(6), strategy="sideways")
+
+
+def test_joint_gradient_of_p_is_the_exact_slope_and_lowers_p():
+    # The closed-form gradient of P agrees with central differences of the measure.
+    robot = dharm.load("ur5")
+    q = np.array([0.2, -1.2, 1.4, -1.6, 0.3, 0.3])
+    g = joint_gradient(robot, q)  # measure="parallel_index"
+    eps = 1e-6
+    fd = np.array(
+        [
+            (
+                measures(robot, q - eps * e).parallel_index
+                - measures(robot, q + eps * e).parallel_index
+            )
+            / (2 * eps)
+            for e in np.eye(robot.n)
+        ]
+    )
+    assert np.allclose(g, fd / np.linalg.norm(fd), atol=1e-6)
+    assert measures(robot, q + 0.01 * g).parallel_index < measures(robot, q).parallel_index

@@ -178,7 +178,9 @@ def joint_gradient(
     """Return the unit joint direction (n,) that most improves `measure` per unit of joint travel.
 
     With nullspace=True (redundant arms) the gradient is projected onto the Jacobian's
-    null space, so moving along it leaves the tool where it is (to first order).
+    null space, so moving along it leaves the tool where it is (to first order). P's
+    gradient is exact (that of its worst watched pair); σ_min's is a central difference
+    with step `eps` [rad or m].
     """
     if measure not in MEASURES:
         raise InputError(f"measure: expected one of {MEASURES}, got {measure!r}")
@@ -189,10 +191,14 @@ def joint_gradient(
         raise InputError(
             f"nullspace: {robot.name} has {robot.n} joints, no null space for a 6-D task"
         )
-    steps = np.eye(robot.n) * eps
-    up = _score(measures(robot, q + steps, joints=joints), measure)
-    down = _score(measures(robot, q - steps, joints=joints), measure)
-    g = (up - down) / (2 * eps)
+    if measure == "parallel_index":
+        g = _p_gradient(robot, q, joints)
+    else:
+        # σ_min has no closed-form gradient here: central differences of the one measure.
+        steps = np.eye(robot.n) * eps
+        up = _score(measures(robot, q + steps, joints=joints), measure)
+        down = _score(measures(robot, q - steps, joints=joints), measure)
+        g = (up - down) / (2 * eps)
     if nullspace:
         from dharm.kernels.nullspace import project  # the one null-space projector
 
@@ -200,6 +206,21 @@ def joint_gradient(
         project(robot.jacobian(q), np.zeros(robot.n, dtype=np.bool_), g, np.empty((6, 6)))
     norm = np.linalg.norm(g)
     return g / norm if norm > 0 else g
+
+
+def _p_gradient(robot, q, joints) -> np.ndarray:
+    # −∇P (n,): the exact gradient of the worst watched pair's |cos| (the one in
+    # `dharm.kernels.nullspace`), negated so that it points to lower P like `_score`.
+    from dharm.kernels.nullspace import cos_gradient, worst_pair
+    from dharm.singularity.measures import watched_pairs
+
+    pairs = watched_pairs(robot, joints)
+    J = np.ascontiguousarray(robot.jacobian(q))
+    g = np.zeros(robot.n)
+    c, m = worst_pair(J, robot.joint_codes, pairs)
+    if m >= 0 and abs(c) < 1.0:  # P is clipped at 1: flat beyond it
+        cos_gradient(J, robot.joint_codes, pairs[m, 0], pairs[m, 1], -np.sign(c), g)
+    return g
 
 
 @dataclass(frozen=True)
