@@ -118,41 +118,35 @@ def train(
         raise InputError(
             f"data: expected samples for {robot.name} ({robot.n} joints), got {data.robot_name} {data.q.shape}"
         )
-    widths = _check_hidden(hidden)
-    epochs = _check_number(epochs, "epochs", 1, integer=True)
-    batch_size = _check_number(batch_size, "batch_size", 1, integer=True)
-    patience = _check_number(patience, "patience", 1, integer=True)
-    lr = _check_number(lr, "lr", 0, inclusive=False)
-    p_weight = _check_number(p_weight, "p_weight", 0)
-    pose_weight = _check_number(pose_weight, "pose_weight", 0)
-    p_threshold = _check_number(p_threshold, "p_threshold", 0)
     val_fraction = _check_number(val_fraction, "val_fraction", 0, inclusive=False)
-    if time_limit is not None:
-        time_limit = _check_number(time_limit, "time_limit", 0, inclusive=False)
     n_val = int(round(len(data) * val_fraction))
     if not 0 < n_val < len(data):
         raise InputError(
             f"val_fraction: expected a split with samples on both sides of {len(data)}, got {val_fraction}"
         )
+    cfg = _Settings(
+        widths=_check_hidden(hidden),
+        epochs=_check_number(epochs, "epochs", 1, integer=True),
+        batch_size=_check_number(batch_size, "batch_size", 1, integer=True),
+        lr=_check_number(lr, "lr", 0, inclusive=False),
+        p_weight=_check_number(p_weight, "p_weight", 0),
+        pose_weight=_check_number(pose_weight, "pose_weight", 0),
+        p_threshold=_check_number(p_threshold, "p_threshold", 0),
+        n_val=n_val,
+        patience=_check_number(patience, "patience", 1, integer=True),
+        seed=seed,
+        time_limit=(
+            None
+            if time_limit is None
+            else _check_number(time_limit, "time_limit", 0, inclusive=False)
+        ),
+        progress=progress,
+    )
 
     threads = torch.get_num_threads()
     # One thread: these tensors are small, and on a shared machine a second torch thread
     # waiting for a busy core made each step 25 times slower (measured).
     torch.set_num_threads(1)
-    cfg = _Settings(
-        widths=widths,
-        epochs=epochs,
-        batch_size=batch_size,
-        lr=lr,
-        p_weight=p_weight,
-        pose_weight=pose_weight,
-        p_threshold=p_threshold,
-        n_val=n_val,
-        patience=patience,
-        seed=seed,
-        time_limit=time_limit,
-        progress=progress,
-    )
     try:
         return _fit(torch, robot, data, cfg)
     finally:
