@@ -126,3 +126,15 @@ def test_ur5_without_a_tip_names_its_two_tool_frames():
         pytest.skip("example-robot-data has no UR5")
     with pytest.raises(URDFError, match=r"\['ee_link', 'tool0'\]"):
         dharm.load(path)
+
+
+def test_many_candidates_are_cut_to_a_short_message(tmp_path):
+    arms = "".join(
+        _joint(f"a{k}", "revolute", "torso", f"l{k}")
+        + _joint(f"b{k}", "revolute", f"l{k}", f"end{k}")
+        for k in range(40)
+    )
+    with pytest.raises(URDFError) as info:
+        load_urdf(_write(tmp_path, arms))
+    message = str(info.value)
+    assert "'end0'" in message and "(40 in all)" in message and len(message) < 600

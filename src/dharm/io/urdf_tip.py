@@ -19,6 +19,8 @@ from dharm.errors import URDFError
 
 _GRIPPER = re.compile(r"finger|gripper|jaw|claw|knuckle|thumb", re.IGNORECASE)
 _MOVING = ("revolute", "continuous", "prismatic")
+#: Candidate tip links (and left-out joints) named in an error, at most.
+SHOWN = 10
 
 
 def is_gripper_joint(joint: ET.Element) -> bool:
@@ -52,11 +54,18 @@ def default_tip(p, child_links: dict, parent_joint: dict, base: str) -> tuple[st
     ]
     if len(tips) == 1:
         return tips[0], left_out
-    fingers = f" (gripper joints left out: {left_out})" if left_out else ""
+    fingers = f" (gripper joints left out: {_few(left_out)})" if left_out else ""
     raise URDFError(
         f"{p}: the tree branches below link {base!r}: pass tip_link, one of the candidate "
-        f"tip links {tips}{fingers}"
+        f"tip links {_few(tips)}{fingers}"
     )
+
+
+def _few(names: list[str], most: int = SHOWN) -> str:
+    # A humanoid has dozens of candidates: the first few keep the message short.
+    if len(names) <= most:
+        return str(names)
+    return str(names[:most])[:-1] + f", … ({len(names)} in all)]"
 
 
 def _leaves(child_links, parent_joint, base, *, prune):
