@@ -34,6 +34,13 @@ ROWS = ("sigma_min", "sigma_max", "condition", "manipulability", "parallel_index
 #: to hide their latency (32 ran fastest on AVX-512 among 4, 8, 16, 24, 32 and 64).
 LANES = 32
 
+#: Layout of a thresholds record th (6,) float64 (`Thresholds.as_array`): on P, on σ_min,
+#: on the condition number (≤ 0: the condition number is not used), warning then critical.
+TH_P_WARNING, TH_P_CRITICAL, TH_S_WARNING, TH_S_CRITICAL, TH_C_WARNING, TH_C_CRITICAL = range(6)
+THRESHOLDS = 6
+#: State codes (`dharm.singularity.State`).
+NORMAL, WARNING, CRITICAL = 0, 1, 2
+
 #: sigma_min at or below this fraction of sigma_max counts as exactly singular.
 SINGULAR_RATIO = 1e-12
 
@@ -57,19 +64,41 @@ def _load_lane(J, W, lane):
 
 
 @njit(cache=True, inline="always")
-def _pair_index(J, types, pairs):
-    # Axis z_i is J's angular column for a revolute joint, its linear column for a
-    # prismatic one (see _jacobian_into).
-    best = 0.0
+def axis_cos(A, types, i, j, revolute_row, prismatic_row):
+    """Return z_i · z_j, joint axes read from A: rows revolute_row.. +2 of column i for a
+    revolute joint, prismatic_row.. for a prismatic one (3, 0 in a world Jacobian, whose
+    angular column is a revolute joint's axis and linear column a prismatic one's;
+    0, 0 in the (3, n) axes of `chain._axes_into`)."""
+    ri = revolute_row if types[i] == 0 else prismatic_row
+    rj = revolute_row if types[j] == 0 else prismatic_row
+    return A[ri, i] * A[rj, j] + A[ri + 1, i] * A[rj + 1, j] + A[ri + 2, i] * A[rj + 2, j]
+
+
+@njit(cache=True, inline="always")
+def _worst(A, types, pairs, revolute_row, prismatic_row):
+    best, which, cw = -1.0, -1, 0.0
     for m in range(pairs.shape[0]):
-        i = pairs[m, 0]
-        j = pairs[m, 1]
-        ri = 3 if types[i] == 0 else 0
-        rj = 3 if types[j] == 0 else 0
-        d = abs(J[ri, i] * J[rj, j] + J[ri + 1, i] * J[rj + 1, j] + J[ri + 2, i] * J[rj + 2, j])
-        if d > best:
-            best = d
-    return min(best, 1.0)
+        c = axis_cos(A, types, pairs[m, 0], pairs[m, 1], revolute_row, prismatic_row)
+        if abs(c) > best:
+            best, which, cw = abs(c), m, c
+    return cw, which
+
+
+@njit(cache=True)
+def worst_pair(J, types, pairs):
+    """Return (c, m): the cosine of the watched pair closest to parallel in the world
+    Jacobian J (6, n) and its row of pairs (m, 2); (0, -1) when nothing is watched.
+
+    The one home of P: P = min(|c|, 1) (`_pair_index`, `parallel_index`), and the
+    guard's frozen joint and the P-penalty's gradient come from m.
+    """
+    return _worst(J, types, pairs, 3, 0)
+
+
+@njit(cache=True, inline="always")
+def _pair_index(J, types, pairs):
+    # P from the world Jacobian J (6, n).
+    return min(abs(_worst(J, types, pairs, 3, 0)[0]), 1.0)
 
 
 @njit(cache=True, inline="always")
@@ -154,14 +183,13 @@ def _run_task(F, types, pairs, Q, Q0, joints, grid, sizes, start, stop, out):
 
 
 @njit(cache=True)
-def measures(F, types, q, pairs):
-    """Return (figures (5,), ok) for one configuration q (n,); rows as in `ROWS`."""
-    n = types.shape[0]
-    out = np.zeros((5, 1))
-    if not finite(q):
-        return out[:, 0], False
-    J = np.empty((6, n))
-    _jacobian_into(F, types, q, J, False)
+def figures(J, types, pairs, out):
+    """Write the figures (5,) of the world Jacobian J (6, n) into out; rows as in `ROWS`.
+
+    The one home of a configuration's figures: `measures`, the tracking loop and the
+    guard cycle all call it on the Jacobian they already have.
+    """
+    n = J.shape[1]
     p = min(6, n)
     L = max(6, n)
     W = np.empty((p, L))
@@ -173,9 +201,24 @@ def measures(F, types, q, pairs):
                 W[r, c] = J[r, c]
             else:
                 W[c, r] = J[r, c]
-    out[4, 0] = _pair_index(J, types, pairs)
-    _jacobi_one(W, p, L, out)
-    return out[:, 0], True
+    res = np.zeros((5, 1))
+    res[4, 0] = _pair_index(J, types, pairs)
+    _jacobi_one(W, p, L, res)
+    for r in range(5):
+        out[r] = res[r, 0]
+
+
+@njit(cache=True)
+def measures(F, types, q, pairs):
+    """Return (figures (5,), ok) for one configuration q (n,); rows as in `ROWS`."""
+    n = types.shape[0]
+    out = np.zeros(5)
+    if not finite(q):
+        return out, False
+    J = np.empty((6, n))
+    _jacobian_into(F, types, q, J, False)
+    figures(J, types, pairs, out)
+    return out, True
 
 
 @njit(cache=True, parallel=True)
@@ -217,16 +260,9 @@ def measures_grid(F, types, pairs, q0, joints, grid, sizes, start, count, out):
 
 @njit(cache=True, inline="always")
 def _axes_index(F, types, q, pairs, Z):
-    # Joint axes z_i in the base frame, then P.
+    # P from the joint axes z_i in the base frame, Z (3, n).
     _axes_into(F, types, q, Z)
-    best = 0.0
-    for m in range(pairs.shape[0]):
-        i = pairs[m, 0]
-        j = pairs[m, 1]
-        d = abs(Z[0, i] * Z[0, j] + Z[1, i] * Z[1, j] + Z[2, i] * Z[2, j])
-        if d > best:
-            best = d
-    return min(best, 1.0)
+    return min(abs(_worst(Z, types, pairs, 0, 0)[0]), 1.0)
 
 
 @njit(cache=True)
@@ -255,3 +291,52 @@ def parallel_index_batch(F, types, Q, pairs):
 # work, and on a busy machine waiting for a worker thread can take milliseconds.
 measures_batch_serial = njit(cache=True)(measures_batch.py_func)
 parallel_index_batch_serial = njit(cache=True)(parallel_index_batch.py_func)
+
+
+# ----------------------------------------------------------------------------- the state rule
+@njit(cache=True, inline="always")
+def _past(P, sigma, cond, p_th, s_th, c_th, p_band, s_factor):
+    # Past a threshold, with its band: p_band lowers the P threshold, s_factor raises
+    # the σ threshold and lowers the condition one (c_th ≤ 0: condition not used).
+    if P >= p_th - p_band or sigma <= s_th * s_factor:
+        return True
+    return c_th > 0.0 and cond >= c_th / s_factor
+
+
+@njit(cache=True)
+def classify(state, P, sigma, cond, th, band, factor):
+    """Return the next state code from the previous one: the one state rule.
+
+    A configuration is critical when a figure is past its critical threshold (P ≥ p,
+    σ_min ≤ s, condition ≥ c; th (6,) as `TH_*`), else warning when one is past its
+    warning threshold, else normal. With hysteresis (band > 0 [-] on P, factor > 1 [-]
+    on σ_min and the condition) a state is left only once every figure is back beyond
+    the band: P < p − band, σ_min > s·factor, condition < c / factor. band = 0,
+    factor = 1 and any previous state give the plain rule.
+    """
+    pw, sw, cw = th[TH_P_WARNING], th[TH_S_WARNING], th[TH_C_WARNING]
+    pc, sc, cc = th[TH_P_CRITICAL], th[TH_S_CRITICAL], th[TH_C_CRITICAL]
+    crit_enter = _past(P, sigma, cond, pc, sc, cc, 0.0, 1.0)
+    warn_enter = _past(P, sigma, cond, pw, sw, cw, 0.0, 1.0)
+    if state == CRITICAL:
+        if crit_enter or _past(P, sigma, cond, pc, sc, cc, band, factor):
+            return CRITICAL
+        if warn_enter or _past(P, sigma, cond, pw, sw, cw, band, factor):
+            return WARNING
+        return NORMAL
+    if crit_enter:
+        return CRITICAL
+    if warn_enter:
+        return WARNING
+    if state == WARNING and _past(P, sigma, cond, pw, sw, cw, band, factor):
+        return WARNING
+    return NORMAL
+
+
+@njit(cache=True)
+def classify_batch(P, sigma, cond, th):
+    """Return the state codes (N,) int8 of figures P, sigma, cond (N,): the plain rule."""
+    out = np.empty(P.shape[0], dtype=np.int8)
+    for k in range(P.shape[0]):
+        out[k] = classify(NORMAL, P[k], sigma[k], cond[k], th, 0.0, 1.0)
+    return out

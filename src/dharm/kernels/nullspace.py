@@ -37,6 +37,7 @@ from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
 from dharm.kernels.ik import N_STATS, _solve_verified
 from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
+from dharm.kernels.measures import axis_cos, worst_pair  # noqa: F401  (worst_pair re-exported)
 
 #: Default activation of the alignment objective: watched pairs with |cos| above it
 #: (about 26°) push the self-motion; the warning threshold 0.95 is 18°, critical 8°.
@@ -58,11 +59,10 @@ def _axis_row(types, i):
     return 3 if types[i] == 0 else 0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pair_cos(J, types, i, j):
-    ri = _axis_row(types, i)
-    rj = _axis_row(types, j)
-    return J[ri, i] * J[rj, j] + J[ri + 1, i] * J[rj + 1, j] + J[ri + 2, i] * J[rj + 2, j]
+    # z_i · z_j from the world Jacobian: the one home is `dharm.kernels.measures.axis_cos`.
+    return axis_cos(J, types, i, j, 3, 0)
 
 
 @njit(cache=True)
@@ -106,17 +106,6 @@ def alignment_gradient(J, types, pairs, p_on, grad):
             # f_m = L², L = log(u_on) − log(u), u = 1 − c² + ε: ∂f_m/∂c = 2L · 2c / u.
             L = np.log(u_on / u)
             cos_gradient(J, types, i, j, 4.0 * L * c / u, grad)
-
-
-@njit(cache=True)
-def worst_pair(J, types, pairs):
-    """Return (c, m): the cosine of the watched pair closest to parallel and its index (-1)."""
-    best, which, cw = -1.0, -1, 0.0
-    for m in range(pairs.shape[0]):
-        c = _pair_cos(J, types, pairs[m, 0], pairs[m, 1])
-        if abs(c) > best:
-            best, which, cw = abs(c), m, c
-    return cw, which
 
 
 @njit(cache=True)

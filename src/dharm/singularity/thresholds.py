@@ -143,6 +143,23 @@ class Thresholds:
                 f"got condition_warning={cw}, condition_critical={cc}"
             )
 
+    def as_array(self) -> np.ndarray:
+        """Return the thresholds as the compiled state rule's record (6,) float64.
+
+        Order as `dharm.kernels.measures.TH_*`: p_warning, p_critical, sigma_warning,
+        sigma_critical, condition_warning, condition_critical (0 for None: not used).
+        """
+        return np.array(
+            [
+                self.p_warning,
+                self.p_critical,
+                self.sigma_warning,
+                self.sigma_critical,
+                self.condition_warning or 0.0,
+                self.condition_critical or 0.0,
+            ]
+        )
+
     def to_dict(self) -> dict:
         """Return the thresholds as a plain dict (for JSON)."""
         return asdict(self)
@@ -169,21 +186,20 @@ def state(m, thresholds: Thresholds | None = None):
     `m` is a `Measures` (or anything with sigma_min, condition and parallel_index, such
     as a `SingularityMap`); `thresholds` defaults to `Thresholds()`. A configuration is
     critical when any figure is past its critical threshold, else warning when any is
-    past its warning threshold.
+    past its warning threshold: the one compiled rule (`dharm.kernels.measures.classify`)
+    the guard applies too, there with hysteresis.
 
     Returns: a `State` for one configuration, an int8 array (...) of its codes for a stack.
     """
     th = Thresholds() if thresholds is None else thresholds
     if not isinstance(th, Thresholds):
         raise InputError(f"thresholds: expected a Thresholds, got {type(th).__name__}")
-    P = np.asarray(m.parallel_index)
-    smin = np.asarray(m.sigma_min)
-    cond = np.asarray(m.condition)
-    critical = (P >= th.p_critical) | (smin <= th.sigma_critical)
-    warning = (P >= th.p_warning) | (smin <= th.sigma_warning)
-    if th.condition_critical is not None:
-        critical |= cond >= th.condition_critical
-    if th.condition_warning is not None:
-        warning |= cond >= th.condition_warning
-    out = np.where(critical, CRITICAL, np.where(warning, WARNING, NORMAL)).astype(np.int8)
+    from dharm.kernels.measures import classify_batch
+
+    P = np.asarray(m.parallel_index, dtype=np.float64)
+    smin = np.asarray(m.sigma_min, dtype=np.float64)
+    cond = np.asarray(m.condition, dtype=np.float64)
+    shape = np.broadcast_shapes(P.shape, smin.shape, cond.shape)
+    flat = [np.ascontiguousarray(np.broadcast_to(a, shape)).reshape(-1) for a in (P, smin, cond)]
+    out = classify_batch(*flat, th.as_array()).reshape(shape)
     return State(int(out)) if out.ndim == 0 else out

@@ -8,64 +8,35 @@ from __future__ import annotations
 
 import numpy as np
 
-from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into, finite
-from dharm.kernels.control.rate import _figures, _limited_solve, damping2
+from dharm.kernels.control.rate import _limited_solve, damping2
+from dharm.kernels.measures import (  # noqa: F401  (classify and the codes re-exported)
+    CRITICAL,
+    NORMAL,
+    THRESHOLDS,
+    WARNING,
+    classify,
+    figures,
+    worst_pair,
+)
 
 #: Status codes returned by `guard_step` (nothing is written unless OK).
 OK, BAD_INPUT, OVERFLOW = 0, 1, 2
 #: Inputs larger than this [rad, m, m/s, rad/s] are refused by the guard: their
 #: products would overflow (the square of 1e154 is past the largest double).
 HUGE = 1e150
-#: Guard states (the same codes as `dharm.singularity.state`).
-NORMAL, WARNING, CRITICAL = 0, 1, 2
 
-# Slots of `guard_step`'s params array.
+# Slots of `guard_step`'s params array; slots G_THRESHOLDS.. hold a thresholds record
+# (`dharm.kernels.measures.TH_*`, the state rule's layout).
 G_LATENCY, G_LAMBDA_MIN, G_LAMBDA_MAX, G_SIGMA_DAMPING, G_RCOND, G_DEFAULT_FREEZE = range(6)
+G_THRESHOLDS = 6
 G_P_WARNING, G_P_CRITICAL, G_S_WARNING, G_S_CRITICAL, G_C_WARNING, G_C_CRITICAL = range(6, 12)
 G_P_BAND, G_S_FACTOR = range(12, 14)
 GUARD_PARAMS = 14
 # Slots of `guard_step`'s figures output.
 O_SIGMA, O_COND, O_MANIP, O_P, O_DAMPING, O_SCALE, O_PAIR = range(7)
 GUARD_FIGURES = 7
-
-
-@njit(cache=True, inline="always")
-def _past(P, sigma, cond, p_th, s_th, c_th, p_band, s_factor):
-    # Past a threshold, with its band: p_band lowers the P threshold, s_factor raises
-    # the σ threshold and lowers the condition one (c_th ≤ 0: condition not used).
-    if P >= p_th - p_band or sigma <= s_th * s_factor:
-        return True
-    return c_th > 0.0 and cond >= c_th / s_factor
-
-
-@njit(cache=True)
-def classify(state, P, sigma, cond, params):
-    """Return the next state (NORMAL/WARNING/CRITICAL) from the previous one, with hysteresis.
-
-    A state is entered when a figure passes its threshold (P ≥ p, σ ≤ s, condition ≥ c)
-    and left only once every figure is back beyond the band (P < p − p_band, σ > s·s_factor,
-    condition < c / s_factor).
-    """
-    pb, sf = params[G_P_BAND], params[G_S_FACTOR]
-    pw, sw, cw = params[G_P_WARNING], params[G_S_WARNING], params[G_C_WARNING]
-    pc, sc, cc = params[G_P_CRITICAL], params[G_S_CRITICAL], params[G_C_CRITICAL]
-    crit_enter = _past(P, sigma, cond, pc, sc, cc, 0.0, 1.0)
-    warn_enter = _past(P, sigma, cond, pw, sw, cw, 0.0, 1.0)
-    if state == CRITICAL:
-        if crit_enter or _past(P, sigma, cond, pc, sc, cc, pb, sf):
-            return CRITICAL
-        if warn_enter or _past(P, sigma, cond, pw, sw, cw, pb, sf):
-            return WARNING
-        return NORMAL
-    if crit_enter:
-        return CRITICAL
-    if warn_enter:
-        return WARNING
-    if state == WARNING and _past(P, sigma, cond, pw, sw, cw, pb, sf):
-        return WARNING
-    return NORMAL
 
 
 @njit(cache=True, inline="always")
@@ -100,12 +71,13 @@ def guard_step(
     J = np.empty((6, n))
     _jacobian_into(F, types, x, J, False)
     figs = np.empty(5)
-    _figures(J, types, pairs, figs)
+    figures(J, types, pairs, figs)
     sigma, cond, P = figs[0], figs[2], figs[4]
-    _c, pair = ns.worst_pair(J, types, pairs)
+    _c, pair = worst_pair(J, types, pairs)
     if not (np.isfinite(sigma) and np.isfinite(figs[3]) and np.isfinite(P)):
         return OVERFLOW
-    state = classify(io[0], P, sigma, cond, params)
+    th = params[G_THRESHOLDS : G_THRESHOLDS + THRESHOLDS]
+    state = classify(io[0], P, sigma, cond, th, params[G_P_BAND], params[G_S_FACTOR])
     mask = np.zeros(n, dtype=np.bool_)
     if state == CRITICAL:
         if params[G_DEFAULT_FREEZE] <= 0.0:

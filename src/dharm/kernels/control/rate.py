@@ -30,7 +30,7 @@ import numpy as np
 from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
 from dharm.kernels.ik import _cholesky_solve as _cholesky_n
-from dharm.kernels.measures import _jacobi_one, _pair_index
+from dharm.kernels.measures import figures
 
 _SWEEPS = 30
 # Rows whose cosine is below this are orthogonal to rounding: not rotated.
@@ -342,16 +342,4 @@ def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null, q,
 @njit(cache=True)
 def _figures(J, types, pairs, out):
     """Write [σ_min, σ_max, condition, manipulability, P] of J (6, n) into out (5,)."""
-    n = J.shape[1]
-    p = min(6, n)
-    L = max(6, n)
-    W = np.empty((p, L))
-    if n > 6:
-        W[:, :] = J
-    else:
-        W[:, :] = J.T
-    res = np.zeros((5, 1))
-    res[4, 0] = _pair_index(J, types, pairs)
-    _jacobi_one(W, p, L, res)
-    for r in range(5):
-        out[r] = res[r, 0]
+    figures(J, types, pairs, out)

@@ -163,18 +163,12 @@ class GuardOptions:
         freeze = np.zeros(n, dtype=np.bool_)
         for name in self.freeze or ():
             freeze[robot.joint_index(name)] = True
-        th = self.thresholds
         p = np.zeros(k.GUARD_PARAMS)
         p[k.G_LATENCY] = self.latency
         p[k.G_LAMBDA_MIN] = self.damping_min
         p[k.G_LAMBDA_MAX] = self.damping
         p[k.G_SIGMA_DAMPING] = self.sigma_damping
-        p[k.G_P_WARNING] = th.p_warning
-        p[k.G_P_CRITICAL] = th.p_critical
-        p[k.G_S_WARNING] = th.sigma_warning
-        p[k.G_S_CRITICAL] = th.sigma_critical
-        p[k.G_C_WARNING] = th.condition_warning or 0.0
-        p[k.G_C_CRITICAL] = th.condition_critical or 0.0
+        p[k.G_THRESHOLDS : k.G_THRESHOLDS + k.THRESHOLDS] = self.thresholds.as_array()
         p[k.G_P_BAND], p[k.G_S_FACTOR] = self.hysteresis
         p[k.G_RCOND] = RCOND
         p[k.G_DEFAULT_FREEZE] = 1.0 if self.freeze is None else 0.0
