@@ -11,6 +11,11 @@ is the one this interpreter imports. A cold run should print the compile notice 
 stderr and a warm one must not: the `notice` column says what was seen.
 
     python benchmarks/bench_startup.py [--quick] [--cold N] [--warm N] [--commands check,ik,...]
+    python benchmarks/bench_startup.py --phases [--commands ...]   # where cold compiling goes
+
+``--phases`` adds one cold run per command inside ``_compile_phases.py``: CPU seconds per
+numba phase (typing, lowering, LLVM's passes, machine code, cache write) and the kernels
+that cost most (exclusive of the kernels they compile).
 """
 
 from __future__ import annotations
@@ -123,6 +128,85 @@ def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+#: Phase columns of the --phases table: (title, keys of _compile_phases' "phases").
+PHASES = (
+    ("typing", ("nopython_type_inference", "partial_type_inference")),
+    ("inline", ("inline_inlinables", "inline_closure_likes", "inline_overloads")),
+    ("lower", ("native_lowering",)),
+    ("llvm parse", ("llvm_parse",)),
+    ("llvm fn", ("llvm_function_passes",)),
+    ("llvm module", ("llvm_module_passes",)),
+    ("machine code", ("llvm_machine_code",)),
+    ("cache write", ("cache_write",)),
+)
+
+
+def phases(rep: C.Report, names) -> None:
+    """One cold run per command under _compile_phases.py: where the compiling goes."""
+    import json
+
+    import dharm
+
+    python = sys.executable
+    src = Path(dharm.__file__).resolve().parent.parent
+    here = Path(__file__).resolve().parent
+    tmp = Path(tempfile.mkdtemp(prefix="dharm-phases-"))
+    try:
+        env = C.clean_env(PYTHONPATH=src)
+        env.pop("DHARM_COMPILE_NOTICE", None)
+        for name in names:
+            argv, _ = COMMANDS[name]
+            out = tmp / f"{name}.json"
+            e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"cache-{name}"))
+            rep.status(f"{name}: cold run with compile phases (load {os.getloadavg()[0]:.1f})")
+            subprocess.run(
+                [python, str(here / "_compile_phases.py"), str(out), *argv],
+                env=e,
+                capture_output=True,
+            )
+            d = json.loads(out.read_text())
+            ph = d["phases"]
+            split = {title: sum(ph.get(k, 0.0) for k in keys) for title, keys in PHASES}
+            known = {k for _, keys in PHASES for k in keys} | {"cache_read", "llvm_link"}
+            split["other passes"] = sum(v for k, v in ph.items() if k not in known)
+            top = sorted(d["exclusive"].items(), key=lambda kv: -kv[1])[:8]
+            rep.add(
+                "startup_phases",
+                impl="dharm",
+                mode="subprocess",
+                metric="cpu_s",
+                case=name,
+                value=d["total_cpu_s"],
+                min=d["total_cpu_s"],
+                max=d["total_cpu_s"],
+                repeats=1,
+                per_repeat=1,
+                compiled=d["compiled"],
+                phases=split,
+                top_exclusive={k: round(v, 3) for k, v in top},
+                load_start=os.getloadavg()[0],
+            )
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def print_phases(rep: C.Report) -> None:
+    rows = [r for r in rep.rows if r["bench"] == "startup_phases"]
+    if not rows:
+        return
+    cols = [
+        ("command", lambda r: r["case"], "left"),
+        ("CPU", lambda r: f"{r['value']:.1f}", "right"),
+    ]
+    for title in [t for t, _ in PHASES] + ["other passes"]:
+        cols.append((title, lambda r, t=title: f"{r['phases'][t]:.1f}", "right"))
+    cols.append(("compiled", lambda r: str(r["compiled"]), "right"))
+    rep.table("Cold compile phases [CPU s] (one run per command)", rows, cols)
+    for r in rows:
+        top = ", ".join(f"{k.split('.', 2)[-1]} {v:.1f}" for k, v in r["top_exclusive"].items())
+        rep.note(f"{r['case']}: costliest compiles (exclusive CPU s): {top}")
+
+
 def print_table(rep: C.Report) -> None:
     def f(x):
         return "—" if x is None else f"{x:.2f}"
@@ -158,6 +242,9 @@ def main(argv=None) -> int:
         "--commands", default=",".join(COMMANDS), help="subset of " + ",".join(COMMANDS)
     )
     ap.add_argument("--json-only", action="store_true", help="print only the JSON lines")
+    ap.add_argument(
+        "--phases", action="store_true", help="also one cold run per command split by phase"
+    )
     args = ap.parse_args(argv)
     names = args.commands.split(",")
     for name in names:
@@ -168,6 +255,8 @@ def main(argv=None) -> int:
     rep = C.Report("startup", json_only=args.json_only)
     rep.add_env(cold_runs=cold, warm_runs=warm)
     bench(rep, names, cold, warm)
+    if args.phases:
+        phases(rep, names)
     load = os.getloadavg()[0]
     if load > 0.5 * (os.cpu_count() or 1):
         rep.note(
@@ -175,6 +264,7 @@ def main(argv=None) -> int:
             "CPU seconds are less affected than wall seconds, but still pessimistic"
         )
     print_table(rep)
+    print_phases(rep)
     rep.print_notes()
     rep.print_json()
     return 0

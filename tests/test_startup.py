@@ -87,3 +87,33 @@ def test_serial_twins_give_the_parallel_kernels_bits_from_their_own_cache_files(
         B.blocks_serial(robot.chain, Q, what, ser)
         np.testing.assert_array_equal(par, ser)
     assert B.blocks._cache._cache_file._index_path != B.blocks_serial._cache._cache_file._index_path
+
+
+def test_a_slice_assignment_of_the_wrong_shape_names_both_shapes_and_numba_keeps_its_own():
+    import numba
+    import numba.np.arrayobj
+
+    from dharm.kernels._jit import njit
+
+    numbas = numba.np.arrayobj.raise_with_shape_context
+
+    def put(W, J):
+        W[:, :] = J
+        return W[0, 0]
+
+    kernel = njit(cache=True)(put)
+    assert kernel(np.zeros((2, 3)), np.ones((2, 3))) == 1.0
+    try:
+        kernel(np.zeros((2, 3)), np.ones((3, 3)))
+    except ValueError as exc:
+        assert exc.args[1:] == ((3, 3), (2, 3)), exc.args  # input's shape, then target's
+    else:
+        raise AssertionError("a mismatched slice assignment went through")
+    assert numba.np.arrayobj.raise_with_shape_context is numbas  # restored after compiling
+    plain = numba.njit(put)  # numba's own functions keep numba's message
+    try:
+        plain(np.zeros((2, 3)), np.ones((3, 3)))
+    except ValueError as exc:
+        assert "(3, 3)" in str(exc) and len(exc.args) == 1, exc.args
+    else:
+        raise AssertionError("numba's slice assignment went through")

@@ -1,7 +1,7 @@
 """The one decorator of dharm's kernels: numba's ``njit`` with a sturdier cache.
 
 Every kernel module imports ``njit`` from here instead of from numba; it takes the same
-options and adds three things.
+options and adds four things.
 
 - **One compiled copy per kernel.** numba compiles a function once per distinct tuple
   of argument types. Callers that pass the same data with an incidental difference (a
@@ -18,6 +18,10 @@ options and adds three things.
 - **Stale code is never loaded.** numba checks an entry against its own source file
   only, but a compiled kernel contains the kernels it calls; here an entry is stale once
   any file of `dharm.kernels` changed.
+- **No string formatting compiled into kernels.** numba's error for an array assignment
+  of the wrong shape formats both shapes with f-strings, which compiles its unicode
+  machinery into every kernel that assigns an array to a slice; in dharm's kernels that
+  error carries the shapes as exception arguments instead (see `_Dispatcher.compile`).
 - **Twins get their own files.** ``njit(...)(other.py_func)`` (the thread-free twin of a
   parallel kernel) writes to its own cache entry: numba keys entries by source and
   signature only, so a twin could load the parallel build from the cache.
@@ -32,9 +36,12 @@ import inspect
 import os
 import sys
 
+import numba.np.arrayobj as _arrayobj
 from numba.core import types
 from numba.core.caching import FunctionCache, IndexDataCacheFile
+from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
+from numba.extending import overload
 
 from dharm.kernels import notice as _notice
 
@@ -133,10 +140,38 @@ def _base(t, readonly: bool):
     return t
 
 
+def _shape_mismatch(src_shapes, index_shape):
+    # Stands in for numba's `raise_with_shape_context` while a dharm kernel compiles.
+    raise NotImplementedError
+
+
+@overload(_shape_mismatch, target="generic")
+def _shape_mismatch_impl(src_shapes, index_shape):
+    def impl(src_shapes, index_shape):
+        raise ValueError("cannot assign slice: input and target shapes", src_shapes, index_shape)
+
+    return impl
+
+
 class _Dispatcher(CPUDispatcher):
     """CPUDispatcher that compiles one shared signature per kernel (see the module doc)."""
 
     _reads: frozenset = frozenset()
+
+    def compile(self, sig):
+        # Every array assignment from an array (`row[:n] = q`, `W[:, :] = J`) lowers a
+        # shape check whose error numba formats with f-strings: it compiles numba's
+        # unicode machinery (str, join, repr) into the kernel, 3-5 s of CPU per tuple
+        # length and megabytes of IR linked into every caller (`dharm check` paid 6.6 s
+        # of 76). While a dharm kernel compiles, the error carries the shapes as
+        # exception arguments instead (0.1 s). numba's own stays for everyone else.
+        with global_compiler_lock:
+            saved = _arrayobj.raise_with_shape_context
+            _arrayobj.raise_with_shape_context = _shape_mismatch
+            try:
+                return super().compile(sig)
+            finally:
+                _arrayobj.raise_with_shape_context = saved
 
     def _shared(self, args) -> tuple:
         return tuple(_base(a, i in self._reads) for i, a in enumerate(args))
