@@ -2,8 +2,8 @@
 
 The tool retreats a short distance along its own −x axis and the elbow bends a few
 degrees further towards folded; the other joints put the tool at the retreated
-position through the one Levenberg–Marquardt kernel (`dharm.kernels.ik`) with the elbow
-held by a joint mask. When that solve cannot hold the tool's position, the fallback
+position through the one Levenberg–Marquardt descent (`dharm.kernels.lm`) with the elbow
+held by its joint mask. When that solve cannot hold the tool's position, the fallback
 moves one joint — the elbow — alone.
 """
 
@@ -126,14 +126,12 @@ def _fold_sign(robot, q, elbow: int, angle: float) -> float:
 
 
 def _masked_lm(robot, goal, x, held, weights) -> np.ndarray:
-    # The one Levenberg–Marquardt kernel, with the held joints pinned (their limits
-    # narrowed to their value: the kernel's active set never moves a joint past a limit).
-    from dharm.kernels import ik
+    # The one Levenberg–Marquardt descent (`dharm.kernels.lm`) with the held joints
+    # masked: they never move, the others descend within the joint limits.
+    from dharm.kernels import lm
 
-    qlim = robot.qlim.copy()
-    qlim[held, 0] = qlim[held, 1] = x[held]
-    q, _st = ik.solve(
-        robot.F, robot.joint_codes, goal, x, qlim, weights, 1e-12, 1e-12,
-        _ITERATIONS, 0, True, np.uint64(0), np.inf,
+    q, _it, _pos, _ang, _ok = lm.descend_once(
+        robot.F, robot.joint_codes, goal, x, robot.qlim, weights, held, 1e-12, 1e-12,
+        _ITERATIONS, True,
     )  # fmt: skip
     return q if np.isfinite(q).all() else x
