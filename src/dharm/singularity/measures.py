@@ -146,6 +146,23 @@ def _pairs(robot, groups) -> np.ndarray:
     return np.array(idx, dtype=np.int64).reshape(-1, 2)
 
 
+def _evaluate(robot, q, joints, kernel: str):
+    # Run kernel `kernel` (single form) or its batch twins on q (n,) or (..., n): one
+    # checking path for every figure. Returns (single?, output, leading shape).
+    pairs = watched_pairs(robot, joints)
+    a = robot.check_q(q)
+    k = _k()
+    if a.ndim == 1:
+        out, ok = getattr(k, kernel)(robot.F, robot.joint_codes, a, pairs)
+        if not ok:
+            check_finite(a, name="q")
+        return True, out, ()
+    check_finite(a, name="q")
+    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
+    batch = f"{kernel}_batch" if len(flat) >= PARALLEL_FROM else f"{kernel}_batch_serial"
+    return False, getattr(k, batch)(robot.F, robot.joint_codes, flat, pairs), a.shape[:-1]
+
+
 def measures(robot, q, *, joints=None) -> Measures:
     """Return σ_min, σ_max, condition, manipulability and P for q (n,) or (..., n).
 
@@ -155,19 +172,8 @@ def measures(robot, q, *, joints=None) -> Measures:
 
     Returns: a `Measures` of floats for q (n,), of arrays (...) for q (..., n).
     """
-    pairs = watched_pairs(robot, joints)
-    a = robot.check_q(q)
-    k = _k()
-    if a.ndim == 1:
-        out, ok = k.measures(robot.F, robot.joint_codes, a, pairs)
-        if not ok:
-            check_finite(a, name="q")
-        return Measures(*out.tolist())
-    check_finite(a, name="q")
-    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
-    kernel = k.measures_batch if len(flat) >= PARALLEL_FROM else k.measures_batch_serial
-    out = kernel(robot.F, robot.joint_codes, flat, pairs).reshape((5,) + a.shape[:-1])
-    return Measures(*out)
+    single, out, lead = _evaluate(robot, q, joints, "measures")
+    return Measures(*out.tolist()) if single else Measures(*out.reshape((5,) + lead))
 
 
 def parallel_index(robot, q, joints=None):
@@ -180,15 +186,5 @@ def parallel_index(robot, q, joints=None):
 
     Returns: a float for q (n,), an array (...) for q (..., n).
     """
-    pairs = watched_pairs(robot, joints)
-    a = robot.check_q(q)
-    k = _k()
-    if a.ndim == 1:
-        value, ok = k.parallel_index(robot.F, robot.joint_codes, a, pairs)
-        if not ok:
-            check_finite(a, name="q")
-        return float(value)
-    check_finite(a, name="q")
-    flat = np.ascontiguousarray(a.reshape(-1, robot.n))
-    kernel = k.parallel_index_batch if len(flat) >= PARALLEL_FROM else k.parallel_index_batch_serial
-    return kernel(robot.F, robot.joint_codes, flat, pairs).reshape(a.shape[:-1])
+    single, out, lead = _evaluate(robot, q, joints, "parallel_index")
+    return float(out) if single else out.reshape(lead)
