@@ -31,7 +31,15 @@ Benches (the ``bench`` field; row schema in ``_common.py``):
   ``ets().eval(q)`` / ``ets().jacob0(q)`` (impl ``rtb``); ``framesForwardKinematics`` +
   ``data.oMf[tip].homogeneous`` / ``computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)``
   (impl ``pinocchio``); for FK also ``forwardKinematics`` + ``updateFramePlacement``
-  (impl ``pinocchio-lean``, the cheaper way to get one frame).
+  (impl ``pinocchio-lean``, the cheaper way to get one frame). Each side does the whole
+  job from q and returns a new array: ``computeFrameJacobian`` is pinocchio's one call
+  that runs the forward pass and the tip's Jacobian (origin at the tip, world axes, as
+  dharm's ``frame="world"``), not ``computeJointJacobians`` + ``getFrameJacobian``;
+  ``framesForwardKinematics`` also places every other frame of the URDF, which the lean
+  row does not. Besides wall time (median of paired rounds) every single-call row
+  carries the process CPU time per call (``cpu_ns_per_item``) and CPU-time ratios
+  (``ratio_cpu_vs``): on a loaded machine CPU time leaves out the time the process
+  waited for a core, so it is the steadier figure.
 - ``fk_batch`` / ``jac_batch``: dharm ``robot.fk(Q)`` / ``robot.jacobian(Q)`` on
   ``Q`` of shape (1_000_000, n) (mode ``batch``), poses per second (``poses_per_s``);
   peers in a Python loop over a 20,000-row sample, result stored (mode ``loop``).
@@ -51,7 +59,9 @@ from __future__ import annotations
 
 import argparse
 import os
+import statistics
 import sys
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -70,8 +80,8 @@ BATCH_JAC_RATE = 5e6  # Jacobians/s
 
 @dataclass
 class Config:
-    repeat: int = 7  # timed repeats of single-call figures
-    min_time: float = 0.1  # seconds per repeat of a single-call figure
+    repeat: int = 15  # timed rounds of single-call figures (paired round by round)
+    min_time: float = 0.05  # seconds per repeat of a single-call figure
     batch_n: int = 1_000_000
     batch_repeat: int = 5
     loop_n: int = 20_000
@@ -81,8 +91,8 @@ class Config:
     @classmethod
     def quick(cls) -> Config:
         return cls(
-            repeat=5,
-            min_time=0.02,
+            repeat=9,
+            min_time=0.01,
             batch_n=200_000,
             batch_repeat=5,
             loop_n=2_000,
@@ -194,13 +204,12 @@ def prepare(key: str, rep: C.Report, have_rtb: bool, have_pin: bool) -> Subject 
 def _add_rows(rep, subject, bench, timings, *, mode_of, metric, values, target_of):
     """One row per timed job; dharm rows get paired ratios against the peers of their model."""
     for (impl, model), t in timings.items():
-        ratio = None
+        ratio = ratio_cpu = None
         if impl == "dharm":
-            ratio = {
-                p: C.paired_ratio(t, tp)
-                for (p, _), tp in timings.items()
-                if p in subject.peers_of(model)
-            }
+            peers = {p: tp for (p, _), tp in timings.items() if p in subject.peers_of(model)}
+            ratio = {p: C.paired_ratio(t, tp) for p, tp in peers.items()}
+            if t.cpu_samples:
+                ratio_cpu = {p: _paired_cpu_ratio(t, tp) for p, tp in peers.items()}
         rep.add(
             bench,
             robot=subject.key,
@@ -214,15 +223,34 @@ def _add_rows(rep, subject, bench, timings, *, mode_of, metric, values, target_o
             n=subject.n,
             cpu_ns_per_item=None if t.cpu_median is None else t.cpu_median * 1e9,
             ratio_vs=ratio or None,
+            ratio_cpu_vs=ratio_cpu or None,
             target=target_of(impl, t, ratio) if impl == "dharm" else None,
         )
+
+
+def _paired_cpu_ratio(a, b) -> float:
+    """Median over rounds of a's CPU time / b's CPU time (both from `C.interleave`)."""
+    return statistics.median(x / y for x, y in zip(a.cpu_samples, b.cpu_samples, strict=True))
+
+
+def _cpu_stmt_job(stmt: str, ns: dict, *, min_time: float):
+    """`C.stmt_job` that also reports the process CPU time: (wall, CPU) seconds per run."""
+    wall = C.stmt_job(stmt, ns, min_time=min_time)
+
+    def run() -> tuple[float, float]:
+        c0 = time.process_time()
+        w = wall()
+        return w, (time.process_time() - c0) / wall.per_repeat
+
+    run.per_repeat = wall.per_repeat
+    return run
 
 
 def bench_single(subject: Subject, cfg: Config, rep: C.Report) -> None:
     key = subject.key
     q = next(iter(subject.models.values())).random_q(seed=1)
     fk_jobs, jac_jobs = {}, {}
-    job = lambda stmt, ns: C.stmt_job(stmt, ns, min_time=cfg.min_time)  # noqa: E731
+    job = lambda stmt, ns: _cpu_stmt_job(stmt, ns, min_time=cfg.min_time)  # noqa: E731
     for label, robot in subject.models.items():
         ns = {"fk": robot.fk, "jac": robot.jacobian, "q": q}
         fk_jobs["dharm", label] = job("fk(q)", ns)
@@ -374,8 +402,12 @@ def bench_batch(subject: Subject, cfg: Config, rep: C.Report) -> None:
 
 
 # --------------------------------------------------------------------------- output
-def _ratio_cell(row, peer):
-    r = (row.get("ratio_vs") or {}).get(peer)
+def _scaled(x, factor):
+    return None if x is None else x * factor
+
+
+def _ratio_cell(row, peer, key="ratio_vs"):
+    r = (row.get(key) or {}).get(peer)
     return "" if r is None else f"{r:.2f}×"
 
 
@@ -394,6 +426,9 @@ def print_tables(rep: C.Report, cfg: Config) -> None:
         ("÷ rtb", lambda r: _ratio_cell(r, "rtb"), "right"),
         ("÷ pin", lambda r: _ratio_cell(r, "pinocchio"), "right"),
         ("÷ pin-lean", lambda r: _ratio_cell(r, "pinocchio-lean"), "right"),
+        ("CPU µs", lambda r: C.fmt_num(_scaled(r.get("cpu_ns_per_item"), 1e-3)), "right"),
+        ("CPU ÷ pin", lambda r: _ratio_cell(r, "pinocchio", "ratio_cpu_vs"), "right"),
+        ("CPU ÷ lean", lambda r: _ratio_cell(r, "pinocchio-lean", "ratio_cpu_vs"), "right"),
         ("target", lambda r: C.pass_mark(r.get("target")), "left"),
     ]
     note = f"median of {cfg.repeat} repeats; ratio = dharm time / peer time (< 1: dharm faster)"

@@ -18,13 +18,14 @@ from dharm.kernels._jit import njit
 
 
 @njit(cache=True, inline="always")
-def _start(F0):
-    # The 3x4 top of a homogeneous transform as a 12-tuple (rows): scalars instead of
-    # arrays keep the products in registers.
+def _start(F):
+    # The 3x4 top of F_0 as a 12-tuple (rows): scalars instead of arrays keep the
+    # products in registers, and indexing F in place makes no array view (each view
+    # costs a reference count).
     return (
-        F0[0, 0], F0[0, 1], F0[0, 2], F0[0, 3],
-        F0[1, 0], F0[1, 1], F0[1, 2], F0[1, 3],
-        F0[2, 0], F0[2, 1], F0[2, 2], F0[2, 3],
+        F[0, 0, 0], F[0, 0, 1], F[0, 0, 2], F[0, 0, 3],
+        F[0, 1, 0], F[0, 1, 1], F[0, 1, 2], F[0, 1, 3],
+        F[0, 2, 0], F[0, 2, 1], F[0, 2, 2], F[0, 2, 3],
     )  # fmt: skip
 
 
@@ -54,36 +55,39 @@ def _moved(A, kind, q):
 
 
 @njit(cache=True, inline="always")
-def _fixed(A, Fi):
-    # A · Fi, Fi a fixed transform of the chain (only its top 3 rows are read).
+def _fixed(A, F, j):
+    # A · F_j, a fixed transform of the chain (only its top 3 rows are read).
     a00, a01, a02, a03, a10, a11, a12, a13, a20, a21, a22, a23 = A
+    f00, f01, f02, f03 = F[j, 0, 0], F[j, 0, 1], F[j, 0, 2], F[j, 0, 3]
+    f10, f11, f12, f13 = F[j, 1, 0], F[j, 1, 1], F[j, 1, 2], F[j, 1, 3]
+    f20, f21, f22, f23 = F[j, 2, 0], F[j, 2, 1], F[j, 2, 2], F[j, 2, 3]
     return (
-        a00 * Fi[0, 0] + a01 * Fi[1, 0] + a02 * Fi[2, 0],
-        a00 * Fi[0, 1] + a01 * Fi[1, 1] + a02 * Fi[2, 1],
-        a00 * Fi[0, 2] + a01 * Fi[1, 2] + a02 * Fi[2, 2],
-        a00 * Fi[0, 3] + a01 * Fi[1, 3] + a02 * Fi[2, 3] + a03,
-        a10 * Fi[0, 0] + a11 * Fi[1, 0] + a12 * Fi[2, 0],
-        a10 * Fi[0, 1] + a11 * Fi[1, 1] + a12 * Fi[2, 1],
-        a10 * Fi[0, 2] + a11 * Fi[1, 2] + a12 * Fi[2, 2],
-        a10 * Fi[0, 3] + a11 * Fi[1, 3] + a12 * Fi[2, 3] + a13,
-        a20 * Fi[0, 0] + a21 * Fi[1, 0] + a22 * Fi[2, 0],
-        a20 * Fi[0, 1] + a21 * Fi[1, 1] + a22 * Fi[2, 1],
-        a20 * Fi[0, 2] + a21 * Fi[1, 2] + a22 * Fi[2, 2],
-        a20 * Fi[0, 3] + a21 * Fi[1, 3] + a22 * Fi[2, 3] + a23,
+        a00 * f00 + a01 * f10 + a02 * f20,
+        a00 * f01 + a01 * f11 + a02 * f21,
+        a00 * f02 + a01 * f12 + a02 * f22,
+        a00 * f03 + a01 * f13 + a02 * f23 + a03,
+        a10 * f00 + a11 * f10 + a12 * f20,
+        a10 * f01 + a11 * f11 + a12 * f21,
+        a10 * f02 + a11 * f12 + a12 * f22,
+        a10 * f03 + a11 * f13 + a12 * f23 + a13,
+        a20 * f00 + a21 * f10 + a22 * f20,
+        a20 * f01 + a21 * f11 + a22 * f21,
+        a20 * f02 + a21 * f12 + a22 * f22,
+        a20 * f03 + a21 * f13 + a22 * f23 + a23,
     )
 
 
 @njit(cache=True, inline="always")
-def _step(A, kind, q, Fi):
-    # A · M(q) · Fi: one joint and the fixed transform after it.
-    return _fixed(_moved(A, kind, q), Fi)
+def _step(A, kind, q, F, j):
+    # A · M(q) · F_j: one joint and the fixed transform after it.
+    return _fixed(_moved(A, kind, q), F, j)
 
 
 @njit(cache=True, reads=("F", "types", "q"))
 def _fk_into(F, types, q, out):
-    A = _start(F[0])
+    A = _start(F)
     for i in range(types.shape[0]):
-        A = _step(A, types[i], q[i], F[i + 1])
+        A = _step(A, types[i], q[i], F, i + 1)
     _store(A, out)
 
 
@@ -99,23 +103,23 @@ def finite(q):
 @njit(cache=True, reads=("F", "types", "q"))
 def _frames_into(F, types, q, frames):
     # frames[i] = F_0 M_1 … F_{i-1} M_i(q_i): joint i's frame after its motion (z = its axis).
-    A = _start(F[0])
+    A = _start(F)
     for i in range(types.shape[0]):
         A = _moved(A, types[i], q[i])
         _store(A, frames[i])
-        A = _fixed(A, F[i + 1])
+        A = _fixed(A, F, i + 1)
 
 
 @njit(cache=True, reads=("F", "types", "q"))
 def _axes_into(F, types, q, Z):
     # Joint axes z_i in the base frame (the joint frames' third columns) into Z (3, n).
-    A = _start(F[0])
+    A = _start(F)
     for i in range(types.shape[0]):
         A = _moved(A, types[i], q[i])
         Z[0, i] = A[2]
         Z[1, i] = A[6]
         Z[2, i] = A[10]
-        A = _fixed(A, F[i + 1])
+        A = _fixed(A, F, i + 1)
 
 
 @njit(cache=True, reads=("F", "types", "q"))
@@ -123,7 +127,7 @@ def _jacobian_into(F, types, q, J, tool_frame):
     # Geometric Jacobian, rows [v; w], reference point the tool origin; returns the tool pose.
     n = types.shape[0]
     # Pass 1: store each joint's axis z_i (rows 3-5) and origin o_i (rows 0-2) in J.
-    A = _start(F[0])
+    A = _start(F)
     for i in range(n):
         A = _moved(A, types[i], q[i])
         J[0, i] = A[3]
@@ -132,7 +136,7 @@ def _jacobian_into(F, types, q, J, tool_frame):
         J[3, i] = A[2]
         J[4, i] = A[6]
         J[5, i] = A[10]
-        A = _fixed(A, F[i + 1])
+        A = _fixed(A, F, i + 1)
     px = A[3]
     py = A[7]
     pz = A[11]
@@ -208,3 +212,18 @@ def jacobian_tool(chain, q, out):
         return False
     _jacobian_into(chain, kinds(chain), q, out, True)
     return True
+
+
+def direct(kernel):
+    """Return the compiled entry of `fk`, `jacobian` or `jacobian_tool`, without dispatch.
+
+    It takes (chain, q, out) as float64 C-contiguous aligned arrays of 3, 1 and 2
+    dimensions and skips numba's per-call typing of its arguments (about a quarter of a
+    call); it does not check them either, so the caller must (`Robot.fk` does).
+    """
+    from numba.core import types
+
+    def array(ndim: int, readonly: bool):
+        return types.Array(types.float64, ndim, "C", readonly=readonly)
+
+    return kernel.compile((array(3, True), array(1, True), array(2, False)))

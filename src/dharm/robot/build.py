@@ -17,7 +17,15 @@ from dharm.errors import InputError, ModelError
 from dharm.robot.joints import DEFAULT_SPEED, PRISMATIC, REVOLUTE, TYPE_CODES, parse_types
 from dharm.se3 import check_pose
 
-__all__ = ["DHTable", "check_fields", "dh_fields", "frozen", "parse_watched", "reach"]
+__all__ = [
+    "DHTable",
+    "check_fields",
+    "dh_fields",
+    "frozen",
+    "parse_watched",
+    "reach",
+    "replaced_fields",
+]
 
 
 @dataclass(frozen=True)
@@ -128,6 +136,25 @@ def check_fields(robot) -> None:
                 f"singularity pairs: expected groups of ≥ 2 joint names from {list(robot.joint_names)}, got {list(group)}"
             )
     check_pose(robot.F, name="robot chain transforms")
+
+
+def replaced_fields(robot, changes: dict) -> dict:
+    """Return `robot`'s fields with metadata `changes` (name, qlim, qd_max, watched, …) applied.
+
+    Raises InputError for a field that cannot change (the chain, joint kinds, DH table).
+    """
+    allowed = {"name", "qlim", "qd_max", "watched", "description", "source", "joint_names"}
+    if set(changes) - allowed:
+        raise InputError(
+            f"replace: can change {sorted(allowed)}, got {sorted(set(changes) - allowed)}"
+        )
+    fields = {f: getattr(robot, f) for f in robot.__dataclass_fields__ if not f.startswith("_")}
+    changes = dict(changes)
+    if "watched" in changes:
+        w = changes.pop("watched")
+        changes["watched_declared"] = None if w is None else parse_watched(w)
+    fields.update(changes)
+    return fields
 
 
 def reach(robot) -> float:

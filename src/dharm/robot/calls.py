@@ -18,7 +18,16 @@ from dharm.errors import InputError, ShapeError
 from dharm.kernels import FK, FRAMES, JACOBIAN, JACOBIAN_TOOL
 from dharm.se3 import check_finite
 
-__all__ = ["FK", "FRAMES", "JACOBIAN", "JACOBIAN_TOOL", "check_out", "check_start", "run"]
+__all__ = [
+    "FK",
+    "FRAMES",
+    "JACOBIAN",
+    "JACOBIAN_TOOL",
+    "check_out",
+    "check_start",
+    "random_q",
+    "run",
+]
 
 
 def _blocks(count: int):
@@ -48,6 +57,19 @@ def check_start(robot, q, name: str) -> np.ndarray:
             f"[{robot.qlim[i, 0]:.6g}, {robot.qlim[i, 1]:.6g}]"
         )
     return a.copy()
+
+
+def random_q(robot, size, seed) -> np.ndarray:
+    """Return configurations drawn uniformly inside `robot`'s limits, (n,) or (size, n)."""
+    from dharm.checks import check_seed
+
+    rng = np.random.default_rng(check_seed(seed))
+    if size is not None:
+        dims = np.atleast_1d(size)
+        if dims.dtype.kind not in "iu" or (dims < 0).any():
+            raise InputError(f"size: expected a non-negative integer or shape, got {size!r}")
+    shape = (robot.n,) if size is None else (*np.atleast_1d(size), robot.n)
+    return rng.uniform(robot.qlim[:, 0], robot.qlim[:, 1], size=shape)
 
 
 def check_out(out, shape: tuple, q: np.ndarray) -> None:

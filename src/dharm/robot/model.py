@@ -9,7 +9,7 @@ import numpy as np
 from dharm.errors import InputError, ModelError, ShapeError
 from dharm.kernels.packed import pack_chain
 from dharm.robot import calls
-from dharm.robot.build import DHTable, check_fields, dh_fields, frozen, parse_watched, reach
+from dharm.robot.build import DHTable, check_fields, dh_fields, frozen, reach, replaced_fields
 from dharm.robot.joints import REVOLUTE, TYPE_CODES
 from dharm.robot.links import link_transforms as _link_transforms
 from dharm.se3 import as_real_array
@@ -25,13 +25,15 @@ _TOOL = "tool"
 
 
 # The single-configuration kernels of `dharm.kernels.chain`, bound on first use (numba is
-# imported then, not with dharm): until then each name is a loader that binds all three
-# and calls its kernel, so a call costs one global lookup, not an import check.
+# imported then, not with dharm) to their compiled entries (`chain.direct`: no per-call
+# typing, so the callers pass only float64 C-contiguous aligned arrays). Until then each
+# name is a loader that binds all three and calls its kernel, so that a call costs one
+# global lookup, not an import check.
 def _bind() -> None:
     global _fk1, _jacobian1, _jacobian_tool1
     from dharm.kernels import chain as k
 
-    _fk1, _jacobian1, _jacobian_tool1 = k.fk, k.jacobian, k.jacobian_tool
+    _fk1, _jacobian1, _jacobian_tool1 = map(k.direct, (k.fk, k.jacobian, k.jacobian_tool))
 
 
 def _fk1(chain, q, out):
@@ -216,17 +218,7 @@ class Robot:
 
     def replace(self, **changes) -> Robot:
         """Return a copy with metadata changed (name, qlim, qd_max, watched, description)."""
-        allowed = {"name", "qlim", "qd_max", "watched", "description", "source", "joint_names"}
-        if set(changes) - allowed:
-            raise InputError(
-                f"replace: can change {sorted(allowed)}, got {sorted(set(changes) - allowed)}"
-            )
-        fields = {f: getattr(self, f) for f in self.__dataclass_fields__ if not f.startswith("_")}
-        if "watched" in changes:
-            w = changes.pop("watched")
-            changes["watched_declared"] = None if w is None else parse_watched(w)
-        fields.update(changes)
-        return Robot(**fields)
+        return Robot(**replaced_fields(self, changes))
 
     def __repr__(self) -> str:
         kinds = "".join("R" if t == REVOLUTE else "P" for t in self.joint_types)
@@ -256,11 +248,11 @@ class Robot:
         """
         return calls.check_start(self, q, name)
 
-    # The common call, one float64 ndarray q (n,) and no `out`, goes straight to the
-    # compiled kernel (a few identity tests, one allocation, one call with three
-    # arguments: control loops call it every cycle); the kernel refuses a non-finite q.
-    # Everything else, and a q the kernel refused, takes `calls.run`, which checks and
-    # names what is wrong. (A strided q compiles the kernel once more, on first use.)
+    # The common call, one float64 C-contiguous aligned writeable ndarray q (n,) and no
+    # `out`, goes straight to the compiled kernel (a few identity tests, one allocation,
+    # one call with three arguments: control loops call it every cycle); the kernel
+    # refuses a non-finite q. Everything else, and a q the kernel refused, takes
+    # `calls.run`, which checks and names what is wrong.
     def fk(self, q, out=None) -> np.ndarray:
         """Return T_base_tool for q (n,) or (..., n) [rad, m].
 
@@ -268,7 +260,13 @@ class Robot:
         place and returned; it saves allocating the result of a large batch.
         Returns: (4, 4) or (..., 4, 4).
         """
-        if out is None and type(q) is _ndarray and q.dtype is _F64 and q.shape == self._q_shape:
+        if (
+            out is None
+            and type(q) is _ndarray
+            and q.dtype is _F64
+            and q.shape == self._q_shape
+            and q.flags.carray
+        ):
             T = _empty(_POSE)
             if _fk1(self._chain, q, T):
                 return T
@@ -290,7 +288,13 @@ class Robot:
         C-contiguous array of the result's shape, written in place and returned; it saves
         allocating the result of a large batch. Returns: (6, n) or (..., 6, n).
         """
-        if out is None and type(q) is _ndarray and q.dtype is _F64 and q.shape == self._q_shape:
+        if (
+            out is None
+            and type(q) is _ndarray
+            and q.dtype is _F64
+            and q.shape == self._q_shape
+            and q.flags.carray
+        ):
             if frame is _WORLD:
                 J = _empty(self._j_shape)
                 if _jacobian1(self._chain, q, J):
@@ -378,15 +382,7 @@ class Robot:
 
     def random_q(self, size=None, *, seed=None) -> np.ndarray:
         """Return configurations drawn uniformly inside the joint limits, (n,) or (size, n)."""
-        from dharm.checks import check_seed
-
-        rng = np.random.default_rng(check_seed(seed))
-        if size is not None:
-            dims = np.atleast_1d(size)
-            if dims.dtype.kind not in "iu" or (dims < 0).any():
-                raise InputError(f"size: expected a non-negative integer or shape, got {size!r}")
-        shape = (self.n,) if size is None else (*np.atleast_1d(size), self.n)
-        return rng.uniform(self.qlim[:, 0], self.qlim[:, 1], size=shape)
+        return calls.random_q(self, size, seed)
 
     def to_dh(self, convention: str = "standard") -> Robot:
         """Return the same arm described by a DH table (`robot.dh`); see `dharm.todh`.
