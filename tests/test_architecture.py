@@ -1,4 +1,5 @@
-"""The layout DESIGN.md draws: layers that import only downwards, and no import circle.
+"""The layout DESIGN.md draws: layers that import only downwards, no import circle, and
+no source file over 400 lines.
 
 The import graph is read from the source with `ast`, never by importing it. Only
 module-level imports count (also those under a module-level ``if`` or ``try``): an
@@ -10,6 +11,7 @@ exception (`Robot`'s facade methods, plotting, optional extras). Imports under
 from __future__ import annotations
 
 import ast
+import warnings
 from pathlib import Path
 
 import pytest
@@ -240,3 +242,40 @@ def test_a_circle_and_an_upward_import_are_found(toy):
         "dharm/kernels/k.py:1: dharm.kernels.k imports dharm.robot, a higher layer",
         "dharm/motion.py:2: dharm.motion imports dharm.viz, a higher layer",
     ]
+
+
+# ----------------------------------------------------------------------------- file size
+#: No source file over this many lines (STYLE.md: one concept per module).
+MAX_LINES = 400
+
+#: ALLOW-LIST, for the lead to see: files still over MAX_LINES when this test landed
+#: (21 Dec, 13:30 UTC), each with the helper that was splitting it. It is not a skip: a
+#: file over the limit that is not listed fails, and a listed file that has come under
+#: the limit is reported (a warning) so that its line is removed.
+OVER_LIMIT: dict[str, str] = {
+    "dharm/robot/model.py": "robot (splitting the Robot class)",
+    "dharm/motion/tracking.py": "track (controllers as a family)",
+}
+
+
+def _line_counts(src: Path = SRC) -> dict[str, int]:
+    return {
+        str(path.relative_to(src)): len(path.read_text(encoding="utf-8").splitlines())
+        for path in sorted((src / "dharm").rglob("*.py"))
+    }
+
+
+def test_no_source_file_over_the_limit():
+    counts = _line_counts()
+    over = {name: n for name, n in counts.items() if n > MAX_LINES and name not in OVER_LIMIT}
+    assert not over, f"files over {MAX_LINES} lines (split them by concept): {over}"
+    done = sorted(name for name in OVER_LIMIT if counts.get(name, 0) <= MAX_LINES)
+    if done:
+        warnings.warn(f"now within {MAX_LINES} lines, remove from OVER_LIMIT: {done}", stacklevel=1)
+
+
+def test_the_line_count_sees_a_long_file(tmp_path):
+    (tmp_path / "dharm").mkdir()
+    (tmp_path / "dharm" / "long.py").write_text("x = 1\n" * (MAX_LINES + 1))
+    (tmp_path / "dharm" / "short.py").write_text("x = 1\n" * MAX_LINES)
+    assert _line_counts(tmp_path) == {"dharm/long.py": MAX_LINES + 1, "dharm/short.py": MAX_LINES}
