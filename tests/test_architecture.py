@@ -253,7 +253,6 @@ MAX_LINES = 400
 #: file over the limit that is not listed fails, and a listed file that has come under
 #: the limit is reported (a warning) so that its line is removed.
 OVER_LIMIT: dict[str, str] = {
-    "dharm/robot/model.py": "robot (splitting the Robot class)",
     "dharm/motion/tracking.py": "track (controllers as a family)",
 }
 
