@@ -1,6 +1,6 @@
 """Self-motion of redundant arms: the one projector, alignment objective and gradient.
 
-Replanning (`nullspace_path`) and tracking (`dharm.kernels.control.track`) share
+Replanning (`nullspace_path`) and tracking (`dharm.kernels.control.guarded`) share
 every piece here, all computed from the world Jacobian J (6, n) of the cycle (its
 angular column of a revolute joint is that joint's axis z_i, its linear column of a
 prismatic one the sliding direction), so no extra forward kinematics is needed:
@@ -35,17 +35,26 @@ import numpy as np
 
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
+from dharm.kernels.defaults import GRADIENT_GAIN, P_ON, SPEED_SHARE
 from dharm.kernels.ik import N_STATS, _solve_verified
 from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
 from dharm.kernels.measures import axis_cos, worst_pair  # noqa: F401  (worst_pair re-exported)
 
-#: Default activation of the alignment objective: watched pairs with |cos| above it
-#: (about 26°) push the self-motion; the warning threshold 0.95 is 18°, critical 8°.
-P_ON = 0.9
-#: Default share of each joint's speed limit the self-motion may use.
-SPEED_SHARE = 0.5
-#: Default cap of the gradient step [rad per unit of slope] when following a path.
-GRADIENT_GAIN = 0.1
+__all__ = [
+    "GRADIENT_GAIN",
+    "P_ON",
+    "SPEED_SHARE",
+    "alignment",
+    "alignment_gradient",
+    "cos_gradient",
+    "descend",
+    "manipulability_gradient",
+    "nullspace_path",
+    "objective_gradient",
+    "project",
+    "worst_pair",
+]
+
 
 _EPS = 1e-9  # regularises 1 − c² in the barrier and J Jᵀ in the manipulability
 # Ridge of the projector's J Jᵀ, relative to its trace: singular values below about

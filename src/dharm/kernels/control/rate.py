@@ -81,11 +81,14 @@ def _svd(G, Q, sig2):
     the squared row norms, the squared singular values. Returns σ_max².
     """
     p, L = G.shape
-    Q[:, :] = 0.0
+    total = 0.0
     for i in range(p):
+        for k in range(p):
+            Q[i, k] = 0.0
         Q[i, i] = 1.0
         sig2[i] = _dot(G[i], G[i])
-    floor2 = sig2.sum() * _FLOOR2
+        total += sig2[i]
+    floor2 = total * _FLOOR2
     for _sweep in range(_SWEEPS):
         rotated = False
         for i in range(p - 1):
@@ -119,7 +122,10 @@ def _svd(G, Q, sig2):
                     Q[j, k] = s * x + c * y
         if not rotated:
             break
-    return sig2.max()
+    top = sig2[0]
+    for i in range(1, p):
+        top = max(top, sig2[i])
+    return top
 
 
 @njit(cache=True)
@@ -132,7 +138,8 @@ def _apply(G, Q, sig2, b, lam2, cut2, qd):
     n = qd.shape[0]
     wide = n >= 6
     left, right = (Q, G) if wide else (G, Q)  # rows: σ-scaled or unit u_iᵀ, v_iᵀ
-    qd[:] = 0.0
+    for c in range(n):
+        qd[c] = 0.0
     for i in range(G.shape[0]):
         if sig2[i] <= cut2:
             continue
@@ -142,6 +149,19 @@ def _apply(G, Q, sig2, b, lam2, cut2, qd):
         f = proj / (sig2[i] + lam2)
         for c in range(n):
             qd[c] += f * right[i, c]
+
+
+@njit(cache=True)
+def svd_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd):
+    """Write q̇ = Σ_i σ_i/(σ_i² + λ²) v_i u_iᵀ b into qd (n,), the SVD of W^½ J (free columns).
+
+    b = W^½ v (6,); singular values at or below rcond·σ_max are skipped (λ = 0: the
+    pseudo-inverse). G (min(6, n), max(6, n)), Q (p, p), sig2 (p,) are scratch.
+    """
+    _load(J, sw, blocked, G)
+    top = _svd(G, Q, sig2)
+    cut2 = max(rcond * rcond * top, 1e-300)
+    _apply(G, Q, sig2, b, lam2, cut2, qd)
 
 
 @njit(cache=True)
@@ -212,9 +232,14 @@ def _cholesky_solve(J, sw, b, lam2, blocked, qd, M):
         for k in range(i + 1, 6):
             s -= M[k, i] * y[k]
         y[i] = s / M[i, i]
-    y *= sw
+    for i in range(6):
+        y[i] *= sw[i]
     for c in range(J.shape[1]):
-        qd[c] = 0.0 if blocked[c] else _dot(J[:, c], y)
+        s = 0.0
+        if not blocked[c]:
+            for r in range(6):
+                s += J[r, c] * y[r]
+        qd[c] = s
 
 
 @njit(cache=True)
@@ -267,10 +292,7 @@ def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null):
     if pen[0].shape[0] > 0:
         _penalised_solve(J, sw, b, lam2, blocked, pen, qd)
         return
-    _load(J, sw, blocked, G)
-    top = _svd(G, Q, sig2)
-    cut2 = max(rcond * rcond * top, 1e-300)
-    _apply(G, Q, sig2, b, lam2, cut2, qd)
+    svd_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd)
     grad, budget, gain, z, M, qd_max = null
     if grad.shape[0] > 0:
         ns.descend(J, blocked, grad, budget, gain[0], z, M)
