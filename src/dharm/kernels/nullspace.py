@@ -62,7 +62,7 @@ _EPS = 1e-9  # regularises 1 − c² in the barrier and J Jᵀ in the manipulabi
 _RIDGE = 1e-13
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def _axis_row(types, i):
     # Row of J where joint i's axis direction starts: angular rows for a revolute joint.
     return 3 if types[i] == 0 else 0
@@ -105,7 +105,8 @@ def cos_gradient(J, types, i, j, scale, grad):
 @njit(cache=True)
 def alignment_gradient(J, types, pairs, p_on, grad):
     """Write ∇f (n,) of the alignment objective into grad [1/rad]."""
-    grad[:] = 0.0
+    for k in range(grad.shape[0]):
+        grad[k] = 0.0
     u_on = 1.0 - p_on * p_on + _EPS
     for m in range(pairs.shape[0]):
         i, j = pairs[m, 0], pairs[m, 1]
@@ -154,7 +155,8 @@ def manipulability_gradient(J, types, grad, M):
         for r in range(6):
             b[r] = J[r, c]
         if not _gram_solve(J, none, b, y, M, _EPS):
-            grad[:] = 0.0
+            for k in range(n):
+                grad[k] = 0.0
             return
         for r in range(6):
             Y[r, c] = y[r]
@@ -198,7 +200,8 @@ def project(J, blocked, z, M):
             s += J[r, c] * z[c]
         b[r] = s
     if not _gram_solve(J, blocked, b, y, M, _RIDGE):
-        z[:] = 0.0
+        for c in range(n):
+            z[c] = 0.0
         return False
     for c in range(n):
         if not blocked[c]:
@@ -218,11 +221,14 @@ def objective_gradient(J, types, pairs, p_on, alpha, beta, grad, M):
     f is the alignment objective (activation p_on); lowering the sum spreads the watched
     axes (α > 0) and raises the manipulability (β > 0).
     """
-    grad[:] = 0.0
+    n = grad.shape[0]
+    for i in range(n):
+        grad[i] = 0.0
     if alpha > 0.0 and pairs.shape[0] > 0:
         alignment_gradient(J, types, pairs, p_on, grad)
         if alpha != 1.0:
-            grad *= alpha
+            for i in range(n):
+                grad[i] *= alpha
     if beta > 0.0:
         g = np.empty(grad.shape[0])
         manipulability_gradient(J, types, g, M)
@@ -247,7 +253,8 @@ def descend(J, blocked, grad, budget, gain, dq, M):
     for i in range(n):
         worst = max(worst, abs(dq[i]) / budget[i])
     if not (worst > 0.0 and np.isfinite(worst)):
-        dq[:] = 0.0
+        for i in range(n):
+            dq[i] = 0.0
         return 0.0
     k = min(gain, 1.0 / worst)
     for i in range(n):

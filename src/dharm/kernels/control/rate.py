@@ -5,9 +5,10 @@ the task-weighted sense
 
     min ‖W^½ (J q̇ − v)‖² + λ² ‖q̇‖²        →  q̇ = Σ_i σ_i / (σ_i² + λ²) · v_i u_iᵀ W^½ v
 
-through a one-sided (Hestenes) Jacobi SVD of W^½ J. The SVD makes every variant one
-formula: λ = 0 with a cut-off at `rcond`·σ_max is the plain pseudo-inverse, a fixed λ
-is damped least squares, and a λ that rises as σ_min falls (`damping2`) is the
+through the one-sided (Hestenes) Jacobi SVD of W^½ J (`dharm.kernels.linalg.jacobi`,
+the one SVD; the Cholesky routes use `linalg.damped_solve` and `linalg.cholesky_solve`).
+The SVD makes every variant one formula: λ = 0 with a cut-off at `rcond`·σ_max is the
+plain pseudo-inverse, a fixed λ is damped least squares, and a λ that rises as σ_min falls (`damping2`) is the
 singularity-robust inverse of Nakamura–Hanafusa and Chiaverini. A singular value of
 exactly zero is skipped, so the result is finite at an exact singularity whatever λ.
 
@@ -29,25 +30,11 @@ import numpy as np
 
 from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
-from dharm.kernels.ik import _cholesky_solve as _cholesky_n
+from dharm.kernels.linalg import cholesky_solve, damped_solve, jacobi
 from dharm.kernels.measures import figures
 
-_SWEEPS = 30
-# Rows whose cosine is below this are orthogonal to rounding: not rotated.
-_COS2 = 1e-26
-# A row whose squared norm is below this fraction of ‖J‖_F² is rounding noise.
-_FLOOR2 = 1e-30
 
-
-@njit(cache=True, inline="always")
-def _dot(a, b):
-    s = 0.0
-    for i in range(a.shape[0]):
-        s += a[i] * b[i]
-    return s
-
-
-@njit(cache=True, inline="always")
+@njit(cache=True)
 def damping2(sigma, sigma_damping, lam_max):
     """Return λ² [mixed units²]: 0 for σ ≥ sigma_damping, rising as (1 − (σ/σ_d)²)² to λ_max².
 
@@ -71,61 +58,6 @@ def _load(J, sw, blocked, G):
                 G[r, c] = x
             else:
                 G[c, r] = x
-
-
-@njit(cache=True)
-def _svd(G, Q, sig2):
-    """Rotate the p rows of G (p, L) until mutually orthogonal (one-sided Jacobi).
-
-    Q (p, p) receives the accumulated rotation (G_after = Q · G_before) and sig2 (p,)
-    the squared row norms, the squared singular values. Returns σ_max².
-    """
-    p, L = G.shape
-    total = 0.0
-    for i in range(p):
-        for k in range(p):
-            Q[i, k] = 0.0
-        Q[i, i] = 1.0
-        sig2[i] = _dot(G[i], G[i])
-        total += sig2[i]
-    floor2 = total * _FLOOR2
-    for _sweep in range(_SWEEPS):
-        rotated = False
-        for i in range(p - 1):
-            for j in range(i + 1, p):
-                a, b = sig2[i], sig2[j]
-                if a <= floor2 or b <= floor2:
-                    continue
-                g = _dot(G[i], G[j])
-                if g * g <= _COS2 * a * b:
-                    continue
-                rotated = True
-                zeta = (b - a) / (2.0 * g)
-                t = 1.0 / (abs(zeta) + np.sqrt(1.0 + zeta * zeta))
-                if zeta < 0.0:
-                    t = -t
-                c = 1.0 / np.sqrt(1.0 + t * t)
-                s = c * t
-                ai = aj = 0.0
-                for k in range(L):
-                    x, y = G[i, k], G[j, k]
-                    xi = c * x - s * y
-                    yj = s * x + c * y
-                    G[i, k] = xi
-                    G[j, k] = yj
-                    ai += xi * xi
-                    aj += yj * yj
-                sig2[i], sig2[j] = ai, aj
-                for k in range(p):
-                    x, y = Q[i, k], Q[j, k]
-                    Q[i, k] = c * x - s * y
-                    Q[j, k] = s * x + c * y
-        if not rotated:
-            break
-    top = sig2[0]
-    for i in range(1, p):
-        top = max(top, sig2[i])
-    return top
 
 
 @njit(cache=True)
@@ -159,47 +91,9 @@ def svd_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd):
     pseudo-inverse). G (min(6, n), max(6, n)), Q (p, p), sig2 (p,) are scratch.
     """
     _load(J, sw, blocked, G)
-    top = _svd(G, Q, sig2)
+    top = jacobi(G, G.shape[0], G.shape[1], sig2, Q, True)
     cut2 = max(rcond * rcond * top, 1e-300)
     _apply(G, Q, sig2, b, lam2, cut2, qd)
-
-
-@njit(cache=True)
-def _cholesky6(M):
-    """Factor the SPD 6×6 M = L Lᵀ in place (L in the lower triangle); return log det L.
-
-    Returns -1e300 when M is not positive definite to rounding (a pivot ≤ 0).
-    """
-    out = 0.0
-    for j in range(6):
-        d = M[j, j]
-        for k in range(j):
-            d -= M[j, k] * M[j, k]
-        if d <= 0.0:
-            return -1e300
-        d = np.sqrt(d)
-        M[j, j] = d
-        out += np.log(d)
-        for i in range(j + 1, 6):
-            s = M[i, j]
-            for k in range(j):
-                s -= M[i, k] * M[j, k]
-            M[i, j] = s / d
-    return out
-
-
-@njit(cache=True)
-def _gram(J, sw, blocked, lam2, M):
-    # M = Jw Jwᵀ + λ² I (lower triangle), Jw = W^½ J without the blocked columns.
-    n = J.shape[1]
-    for r in range(6):
-        for c in range(r + 1):
-            s = 0.0
-            for k in range(n):
-                if not blocked[k]:
-                    s += J[r, k] * J[c, k]
-            M[r, c] = sw[r] * sw[c] * s
-        M[r, r] += lam2
 
 
 @njit(cache=True)
@@ -214,24 +108,16 @@ def _speed_ratio(qd, qd_max):
 def _cholesky_solve(J, sw, b, lam2, blocked, qd, M):
     """Write q̇ = Jwᵀ (Jw Jwᵀ + λ² I)⁻¹ b into qd, Jw = W^½ J without the blocked columns.
 
-    The 6×6 normal equations by Cholesky: cheaper than the SVD, for callers whose λ² is
-    bounded away from zero (the guard's damping_min), which keeps the system SPD.
+    The 6×6 normal equations by Cholesky (`linalg.damped_solve`): cheaper than the SVD,
+    for callers whose λ² is bounded away from zero (the guard's damping_min), which
+    keeps the system SPD.
     """
-    _gram(J, sw, blocked, lam2, M)
-    if _cholesky6(M) < -1e299:  # not SPD (λ² too small for a rank-deficient J): stand still
-        qd[:] = 0.0
-        return
     y = np.empty(6)
-    for i in range(6):
-        s = b[i]
-        for k in range(i):
-            s -= M[i, k] * y[k]
-        y[i] = s / M[i, i]
-    for i in range(5, -1, -1):
-        s = y[i]
-        for k in range(i + 1, 6):
-            s -= M[k, i] * y[k]
-        y[i] = s / M[i, i]
+    if not damped_solve(J, sw, blocked, b, lam2, y, M):
+        # Not SPD (λ² too small for a rank-deficient J): stand still.
+        for c in range(qd.shape[0]):
+            qd[c] = 0.0
+        return
     for i in range(6):
         y[i] *= sw[i]
     for c in range(J.shape[1]):
@@ -274,8 +160,9 @@ def _penalised_solve(J, sw, b, lam2, blocked, pen, qd):
         r[i] = s
     for i in range(n):
         H[i, i] += lam2 + 1e-12 * tr + 1e-300 if not blocked[i] else 1.0
-    if not _cholesky_n(H, r, n, qd):
-        qd[:] = 0.0
+    if not cholesky_solve(H, r, n, qd):
+        for c in range(n):
+            qd[c] = 0.0
 
 
 @njit(cache=True)
