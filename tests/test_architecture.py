@@ -252,9 +252,7 @@ MAX_LINES = 400
 #: (21 Dec, 13:30 UTC), each with the helper that was splitting it. It is not a skip: a
 #: file over the limit that is not listed fails, and a listed file that has come under
 #: the limit is reported (a warning) so that its line is removed.
-OVER_LIMIT: dict[str, str] = {
-    "dharm/motion/tracking.py": "track (controllers as a family)",
-}
+OVER_LIMIT: dict[str, str] = {}
 
 
 def _line_counts(src: Path = SRC) -> dict[str, int]:
