@@ -63,7 +63,6 @@ at |e| ≤ 1e-6; batch ≥ 40,000 solves/s; ``ik_all`` ≤ 20 µs per call.
 from __future__ import annotations
 
 import argparse
-import functools
 import os
 import sys
 import time
@@ -75,27 +74,28 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import _common as C  # noqa: E402
-
-ROBOTS = ("panda", "ur5", "lwr4", "puma560")
-TOL = 1e-6  # [m], [rad]: the protocol's accuracy
-RTB_STRICT = 5e-13  # ½ eᵀe ≤ 5e-13  ⇔  |e| ≤ 1e-6
-RTB_LOOSE = 1e-6  # the toolbox's default
-RTB_OPTIONS = {"joint_limits": True, "ilimit": 30, "slimit": 100}
-SOLVE_RATE = 0.999
-TIME_RATIO = 0.2
-TIME_RATIO_AIM = 0.1
-BATCH_RATE = 40_000.0  # solves/s
-IK_ALL_US = 20.0
-#: Near-singular variants: robot -> [(joint, singular value)].
-SINGULAR = {
-    "ur5": [("J5", 0.0)],
-    "puma560": [("J5", 0.0)],
-    "lwr4": [("J4", 0.0), ("J6", 0.0)],
-}
-PIN_WITHIN = (1e-2, 1e-4)
-#: KUKA LWR 4+ joint limits [deg] (the toolbox's LWR4 copies the Panda's).
-LWR4_LIMITS_DEG = [(-170, 170), (-120, 120)] * 3 + [(-170, 170)]
-SEED_TARGETS, SEED_Q0 = 20240601, 20240602
+from _ik_more import bench_batch, bench_ik_all  # noqa: E402
+from _ik_queries import (  # noqa: E402, F401  (pose_errors: bench_learned_ik imports it here)
+    LWR4_LIMITS_DEG,
+    PIN_WITHIN,
+    ROBOTS,
+    RTB_LOOSE,
+    RTB_STRICT,
+    SEED_Q0,
+    SEED_TARGETS,
+    SINGULAR,
+    SOLVE_RATE,
+    TIME_RATIO,
+    Solver,
+    _rtb_fk_rows,
+    dharm_solver,
+    judge,
+    pose_errors,
+    recheck,
+    rtb_solver,
+    run_queries,
+)
+from _ik_tables import print_tables  # noqa: E402
 
 
 @dataclass
@@ -132,38 +132,6 @@ class Subject:
     extra: dict = field(default_factory=dict)
 
 
-# --------------------------------------------------------------------------- checks
-def pose_errors(T, T_ref) -> tuple[np.ndarray, np.ndarray]:
-    """Return (position error [m], rotation angle of T_refᵀT [rad]) for stacks (..., 4, 4)."""
-    T, T_ref = np.asarray(T), np.asarray(T_ref)
-    dp = np.linalg.norm(T[..., :3, 3] - T_ref[..., :3, 3], axis=-1)
-    A = np.swapaxes(T_ref[..., :3, :3], -1, -2) @ T[..., :3, :3]
-    axis = np.stack(
-        [A[..., 2, 1] - A[..., 1, 2], A[..., 0, 2] - A[..., 2, 0], A[..., 1, 0] - A[..., 0, 1]],
-        axis=-1,
-    )
-    s = 0.5 * np.linalg.norm(axis, axis=-1)
-    c = 0.5 * (np.trace(A, axis1=-2, axis2=-1) - 1.0)
-    return dp, np.arctan2(s, c)
-
-
-def inside(qlim, Q) -> np.ndarray:
-    """True where each row of Q lies inside the limits (no tolerance)."""
-    Q = np.asarray(Q)
-    return np.isfinite(Q).all(-1) & ((Q >= qlim[:, 0]) & (Q <= qlim[:, 1])).all(-1)
-
-
-def recheck(fk_rows, Q, T_ref, qlim) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Independent check of solutions Q (N, n): (ok, position error, rotation error)."""
-    finite = np.isfinite(Q).all(-1)
-    T = np.full((len(Q), 4, 4), np.nan)
-    if finite.any():
-        T[finite] = fk_rows(Q[finite])
-    ep, er = pose_errors(T, T_ref)
-    ok = finite & (ep <= TOL) & (er <= TOL) & inside(qlim, Q)
-    return ok, ep, er
-
-
 def _agree(robot, ets, qs) -> float:
     fk = C.max_difference(robot.fk, ets.eval, qs)
     jac = C.max_difference(robot.jacobian, ets.jacob0, qs)
@@ -198,143 +166,6 @@ def prepare(key: str, rep: C.Report, have_rtb: bool) -> Subject | None:
     if builtin is not None:
         rep.status(f"{key}: built-in model differs from the toolbox's; solving the toolbox's arm")
     return Subject(key, twin, "rtb-dh", ets, note)
-
-
-# --------------------------------------------------------------------------- queries
-@dataclass
-class Solver:
-    """One IK implementation over a query set: its call, its FK for the re-check."""
-
-    impl: str
-    call: object  # (T (4, 4), q0 (n,)) -> object with .q, .success, .iterations
-    T: np.ndarray  # (N, 4, 4) targets from this side's own FK
-    fk_rows: object  # (k, n) -> (k, 4, 4)
-    strict: bool = True  # success needs |e| ≤ TOL (False: the solver's own accuracy)
-    tol: float | None = None
-    # results
-    q: np.ndarray | None = None
-    flag: np.ndarray | None = None
-    times: np.ndarray | None = None
-    cpu: np.ndarray | None = None
-    used: np.ndarray | None = None  # dharm: the solver that answered each query
-    iterations: np.ndarray | None = None
-    reasons: list = field(default_factory=list)
-
-
-def _rtb_fk_rows(ets):
-    def fk(Q):
-        return np.array([ets.eval(q) for q in Q])
-
-    return fk
-
-
-def dharm_solver(subject: Subject, T) -> Solver:
-    return Solver("dharm", subject.model.ik, T, subject.model.fk)
-
-
-def rtb_solver(subject: Subject, T, tol: float) -> Solver:
-    call = functools.partial(subject.ets.ik_LM, tol=tol, **RTB_OPTIONS)
-    impl = "rtb" if tol == RTB_STRICT else "rtb-loose"
-    return Solver(impl, call, T, _rtb_fk_rows(subject.ets), strict=tol == RTB_STRICT, tol=tol)
-
-
-def _solver_of(res) -> str:
-    """Which of dharm's solvers answered: the result's own `solver` field where it has one."""
-    used = getattr(res, "solver", None)
-    if used:
-        return str(used)
-    # Older results carry no field: the closed form reports no iterations.
-    return "closed_form" if res.iterations == 0 and res.restarts == 0 else "numerical"
-
-
-def _query(s: Solver, Q0, i) -> None:
-    """Solve query i with s; record its wall and CPU time and its answer."""
-    pc, cpu = time.perf_counter, time.process_time
-    c0 = cpu()
-    t0 = pc()
-    res = s.call(s.T[i], Q0[i])
-    dt = pc() - t0
-    s.cpu[i] = cpu() - c0
-    s.times[i] = dt
-    s.q[i] = res.q
-    s.flag[i] = bool(res.success)
-    s.iterations[i] = res.iterations
-    if s.impl == "dharm":
-        s.used[i] = _solver_of(res)
-        if not res.success and len(s.reasons) < 3:
-            s.reasons.append({"index": int(i), "reason": res.reason})
-
-
-def run_queries(solvers: list[Solver], Q0, blocks: int, *, interleaved: bool = False) -> dict:
-    """Solve every query with every solver; return impl -> Timing.
-
-    In blocks (``interleaved=False``) each solver runs a block of queries back to back,
-    the blocks round-robin with the order rotating; interleaved, the solvers alternate
-    target by target (dharm, then the peer, on the same target; the order rotating), as
-    a program that calls IK between other work. Either way a Timing's samples are the
-    blocks' mean wall time per query, its cpu_samples their process CPU time per query.
-    """
-    N, n = Q0.shape
-    for s in solvers:
-        s.q = np.full((N, n), np.nan)
-        s.flag = np.zeros(N, dtype=bool)
-        s.times = np.zeros(N)
-        s.cpu = np.zeros(N)
-        s.iterations = np.zeros(N)
-        s.used = np.full(N, "", dtype=object)
-        for i in range(min(3, N)):  # warm-up (numba loads or compiles its kernels)
-            s.call(s.T[i], Q0[i])
-    parts = np.array_split(np.arange(N), max(1, min(blocks, N)))
-    for b, idx in enumerate(parts):
-        if interleaved:
-            for i in idx:
-                k = int(i) % len(solvers)
-                for s in solvers[k:] + solvers[:k]:
-                    _query(s, Q0, i)
-        else:
-            order = solvers[b % len(solvers) :] + solvers[: b % len(solvers)]
-            for s in order:
-                for i in idx:
-                    _query(s, Q0, i)
-    return {
-        s.impl: C.Timing(
-            [float(s.times[idx].mean()) for idx in parts],
-            len(parts[0]),
-            [float(s.cpu[idx].mean()) for idx in parts],
-        )
-        for s in solvers
-    }
-
-
-def judge(s: Solver, qlim) -> tuple[dict, np.ndarray]:
-    """Return (success figures, per-query success) of one solver after its queries ran."""
-    ok_check, ep, er = recheck(s.fk_rows, s.q, s.T, qlim)
-    lim_ok = inside(qlim, s.q)
-    success = s.flag & (ok_check if s.strict else lim_ok)
-    out = {
-        "solve_rate": float(success.mean()),
-        "solved": int(success.sum()),
-        "queries": len(success),
-        "flag_rate": float(s.flag.mean()),
-        "flag_but_check_failed": int((s.flag & ~(ok_check if s.strict else lim_ok)).sum()),
-        "mean_us": float(s.times.mean() * 1e6),
-        "median_query_us": float(np.median(s.times) * 1e6),
-        "p99_query_us": float(np.percentile(s.times, 99) * 1e6),
-        "mean_iterations": float(s.iterations.mean()),
-        "max_pos_error_solved": float(ep[success].max()) if success.any() else None,
-        "max_rot_error_solved": float(er[success].max()) if success.any() else None,
-    }
-    if not s.strict:
-        out["strict_rate"] = float((s.flag & ok_check).mean())
-        out["accuracy"] = "loose: tol=1e-6 bounds ½eᵀe, |e| up to about 1.4e-3"
-    if s.tol is not None:
-        out["tol"] = s.tol
-    if s.impl == "dharm":
-        kinds, counts = np.unique(s.used.astype(str), return_counts=True)
-        out["solver"] = {str(k): int(c) for k, c in zip(kinds, counts, strict=True)}
-    if s.reasons:
-        out["failures"] = s.reasons  # up to 3: target index and dharm's reason
-    return out, success
 
 
 # --------------------------------------------------------------------------- benches
@@ -492,319 +323,6 @@ def bench_near_singular(subject: Subject, cfg: Config, rep: C.Report) -> None:
                 return recs
 
             _query_rows(rep, subject, "ik_near_singular", solvers, timings, Qs, extra, target_of)
-
-
-def _accepts_method(model, T, Q0) -> bool:
-    """True when this dharm's `robot.ik` takes a `method` option (closed form vs numerical)."""
-    try:
-        model.ik(T, Q0, method="numerical")
-        return True
-    except TypeError:
-        return False
-    except Exception as exc:  # an InputError naming the option: not supported either
-        return "method" not in str(exc)
-
-
-def bench_batch(key: str, cfg: Config, rep: C.Report) -> None:
-    model, why = C.builtin_robot(key)
-    if model is None:
-        rep.note(f"{key}: ik_batch skipped ({why})")
-        return
-    N = cfg.batch_n
-    Qs = model.random_q(N, seed=SEED_TARGETS + 1)
-    T = model.fk(Qs)
-    Q0 = model.random_q(N, seed=SEED_Q0 + 1)
-    variants = [("default", {})]
-    if _accepts_method(model, T[:64], Q0[:64]):
-        # Diagnostic: the same call forced onto the numerical solver (no closed form).
-        variants.append(("numerical", {"method": "numerical"}))
-    for label, options in variants:
-        model.ik(T[:64], Q0[:64], **options)  # compile on a small stack first
-        trial = min(N, 5000)
-        t0 = time.perf_counter()
-        model.ik(T[:trial], Q0[:trial], **options)
-        estimate = (time.perf_counter() - t0) * N / trial
-        result = {}
-
-        def solve(options=options, result=result):
-            result["r"] = model.ik(T, Q0, **options)
-
-        if estimate <= cfg.batch_budget / (cfg.batch_repeat + 1):
-            repeat, warmup, note = cfg.batch_repeat, 1, None
-        else:
-            repeat = max(1, min(cfg.batch_repeat, int(cfg.batch_budget // max(estimate, 1e-9))))
-            warmup = 0
-            note = (
-                f"slow ({estimate:.0f} s per call estimated from {trial:,} targets): "
-                f"{repeat} timed call(s), no full-size warm-up"
-            )
-        rep.status(
-            f"{key}: ik_batch ({label}), {N:,} targets, ~{estimate:.1f} s per call, "
-            f"{warmup} warm-up + {repeat} timed"
-        )
-        job = C.call_job(solve, items=N, warmup=warmup)
-        t = C.interleave({"x": job}, repeat=repeat)["x"]
-        r = result["r"]
-        ok, _, _ = recheck(model.fk, r.q, T, model.qlim)
-        success = np.asarray(r.success) & ok
-        rate = 1.0 / t.median
-        target = None
-        if label == "default":
-            target = C.target(
-                rate, ">=", BATCH_RATE, text="batch ≥ 40,000 solves/s", metric="solves_per_s"
-            )
-        if note:
-            rep.note(f"{key}: ik_batch ({label}) {note}")
-        rep.add(
-            "ik_batch",
-            robot=key,
-            impl="dharm",
-            model="builtin",
-            mode="batch",
-            metric="solves_per_s",
-            **t.rate(),
-            repeats=len(t.samples),
-            per_repeat=t.per_repeat,
-            n=model.n,
-            seeds="random",
-            method=label,
-            cpu_ns_per_item=None if t.cpu_median is None else t.cpu_median * 1e9,
-            solve_rate=float(success.mean()),
-            flag_rate=float(np.mean(r.success)),
-            flag_but_check_failed=int((np.asarray(r.success) & ~ok).sum()),
-            mean_iterations=float(np.mean(r.iterations)),
-            note=note,
-            target=target,
-        )
-
-
-def _wrap(a):
-    return (a + np.pi) % (2 * np.pi) - np.pi
-
-
-def bench_ik_all(key: str, model, label: str, cfg: Config, rep: C.Report) -> None:
-    Qs = model.random_q(cfg.ik_all_targets, seed=SEED_TARGETS + 2)
-    Ts = list(model.fk(Qs))
-    rep.status(f"{key} ({label}): ik_all on {len(Ts)} targets")
-    try:
-        t_first = time.perf_counter()
-        first = model.ik_all(Ts[0])
-        t_first = time.perf_counter() - t_first
-        sols = [first] + [model.ik_all(T) for T in Ts[1:]]
-    except Exception as exc:
-        rep.note(f"{key} ({label}): ik_all raised {type(exc).__name__}: {exc}; skipped")
-        rep.add(
-            "ik_all",
-            robot=key,
-            impl="dharm",
-            model=label,
-            mode="api",
-            metric="us_per_call",
-            error=f"{type(exc).__name__}: {exc}",
-        )
-        return
-    counts = np.array([len(S) for S in sols])
-    distinct = []
-    found, verified = 0, 0
-    for S, q, T in zip(sols, Qs, Ts, strict=True):
-        S = np.asarray(S).reshape(-1, model.n)
-        if len(S):
-            ok, _, _ = recheck(model.fk, S, np.broadcast_to(T, (len(S), 4, 4)), model.qlim)
-            verified += bool(ok.all())
-            found += bool((np.abs(S - q).max(axis=1) < 1e-6).any())
-            W = np.round(_wrap(S), 6)
-            W[np.isclose(np.abs(W), np.pi, atol=1e-6)] = np.pi
-            distinct.append(len({tuple(w) for w in W}))
-        else:
-            distinct.append(0)
-    ik_all = model.ik_all
-
-    def loop():
-        for T in Ts:
-            ik_all(T)
-
-    t = C.interleave({"x": C.call_job(loop, items=len(Ts), warmup=1)}, repeat=cfg.ik_all_repeat)[
-        "x"
-    ]
-    us = t.median * 1e6
-    rep.add(
-        "ik_all",
-        robot=key,
-        impl="dharm",
-        model=label,
-        mode="api",
-        metric="us_per_call",
-        **t.scaled(1e6),
-        repeats=len(t.samples),
-        per_repeat=t.per_repeat,
-        n=model.n,
-        cpu_us_per_call=None if t.cpu_median is None else t.cpu_median * 1e6,
-        first_call_s=t_first,
-        solutions_mean=float(counts.mean()),
-        solutions_min=int(counts.min()),
-        solutions_max=int(counts.max()),
-        distinct_mod_2pi_mean=float(np.mean(distinct)),
-        found_q_star=found / len(Ts),
-        all_verified=verified / max(1, int((counts > 0).sum())),
-        qlim_span_deg=float(np.degrees(model.qlim[:, 1] - model.qlim[:, 0]).max()),
-        target=C.target(us, "<=", IK_ALL_US, text="ik_all ≤ 20 µs per call", metric="us_per_call"),
-    )
-
-
-# --------------------------------------------------------------------------- output
-def _pct(x):
-    return "—" if x is None else f"{100 * x:.2f}%"
-
-
-def _ratio(row, peer="rtb", key="ratio_vs"):
-    r = (row.get(key) or {}).get(peer)
-    return "" if r is None else f"{r:.3f}×"
-
-
-def _impl(row):
-    if row["impl"] == "rtb":
-        return "rtb ik_LM tol=1e-6 (loose)" if row.get("tol") == RTB_LOOSE else "rtb ik_LM"
-    return row["impl"]
-
-
-def _solver_mix(row):
-    # dharm's solvers by share of the queries: "closed_form", "numerical 97% + closed_form 3%".
-    mix = row.get("solver")
-    if not mix:
-        return ""
-    total = sum(mix.values())
-    parts = sorted(mix.items(), key=lambda kv: -kv[1])
-    if len(parts) == 1:
-        return parts[0][0]
-    return " + ".join(f"{k} {100 * v / total:.0f}%" for k, v in parts)
-
-
-def _marks(row):
-    return " ".join(C.pass_mark(t) for t in C.row_targets(row))
-
-
-def print_tables(rep: C.Report, cfg: Config) -> None:
-    rows = rep.rows
-    note = (
-        f"value = median over {cfg.blocks} blocks of the mean time per query (failures "
-        "included); ratio = dharm / rtb, median of per-block ratios of wall time (CPU ÷ rtb: of "
-        "process CPU time); success re-checked: |e| ≤ 1e-6 m / rad and inside the limits"
-    )
-    cols = [
-        ("robot", lambda r: r["robot"], "left"),
-        ("seeds", lambda r: r.get("seeds", ""), "left"),
-        ("calling", lambda r: r.get("calling", ""), "left"),
-        ("impl", _impl, "left"),
-        ("solver", _solver_mix, "left"),
-        ("model", lambda r: r["model"], "left"),
-        ("N", lambda r: f"{r['queries']:,}", "right"),
-        ("solved", lambda r: _pct(r["solve_rate"]), "right"),
-        ("own flag", lambda r: _pct(r["flag_rate"]), "right"),
-        ("µs/query", lambda r: C.fmt_num(r["value"]), "right"),
-        ("mean µs (all)", lambda r: C.fmt_num(r["mean_us"]), "right"),
-        ("median query µs", lambda r: C.fmt_num(r["median_query_us"]), "right"),
-        ("CPU µs/query", lambda r: C.fmt_num(r.get("cpu_us_per_query")), "right"),
-        ("iters", lambda r: f"{r['mean_iterations']:.1f}", "right"),
-        ("÷ rtb", _ratio, "right"),
-        ("CPU ÷ rtb", lambda r: _ratio(r, "rtb", "cpu_ratio_vs"), "right"),
-        ("targets", _marks, "left"),
-    ]
-    rep.table(
-        f"IK protocol, {cfg.targets:,} targets per robot — {note}",
-        [r for r in rows if r["bench"] == "ik_single"],
-        cols,
-    )
-    ns_cols = [
-        ("robot", lambda r: r["robot"], "left"),
-        ("pinned", lambda r: f"{r['pinned']['joint']} ±{r['pinned']['within']:g}", "left"),
-        ("impl", _impl, "left"),
-        ("solver", _solver_mix, "left"),
-        ("solved", lambda r: _pct(r["solve_rate"]), "right"),
-        ("|e|≤1e-6", lambda r: _pct(r.get("strict_rate", r["solve_rate"])), "right"),
-        ("own flag", lambda r: _pct(r["flag_rate"]), "right"),
-        ("µs/query", lambda r: C.fmt_num(r["value"]), "right"),
-        ("mean µs (all)", lambda r: C.fmt_num(r["mean_us"]), "right"),
-        ("CPU µs/query", lambda r: C.fmt_num(r.get("cpu_us_per_query")), "right"),
-        ("÷ rtb", _ratio, "right"),
-        ("÷ rtb loose", lambda r: _ratio(r, "rtb_loose"), "right"),
-        ("targets", _marks, "left"),
-    ]
-    rep.table(
-        "Near-singular targets (q* joint pinned near its singular value, clipped into the "
-        "limits; random seeds) — 'solved' for the loose row = its own flag + limits",
-        [r for r in rows if r["bench"] == "ik_near_singular"],
-        ns_cols,
-    )
-    rep.table(
-        "Batch IK: robot.ik(T_stack, Q0_stack) [solves per second] — "
-        "median of the timed repeats; CPU = process CPU time per solve, all threads; method "
-        'numerical: the same call with method="numerical" (no closed form), a diagnostic',
-        [r for r in rows if r["bench"] == "ik_batch"],
-        [
-            ("robot", lambda r: r["robot"], "left"),
-            ("model", lambda r: r["model"], "left"),
-            ("method", lambda r: r.get("method", ""), "left"),
-            ("N", lambda r: f"{r['per_repeat']:,}", "right"),
-            ("repeats", lambda r: str(r["repeats"]), "right"),
-            ("solves/s", lambda r: C.fmt_num(r["value"]), "right"),
-            ("min–max", lambda r: f"{C.fmt_num(r['min'])}–{C.fmt_num(r['max'])}", "right"),
-            ("CPU µs/solve", lambda r: C.fmt_num((r.get("cpu_ns_per_item") or 0) / 1e3), "right"),
-            ("solved", lambda r: _pct(r["solve_rate"]), "right"),
-            ("target", _marks, "left"),
-        ],
-    )
-    rep.table(
-        "ik_all (every solution, closed form) [µs per call]",
-        [r for r in rows if r["bench"] == "ik_all" and "value" in r],
-        [
-            ("robot", lambda r: r["robot"], "left"),
-            ("model", lambda r: r["model"], "left"),
-            ("limits span", lambda r: f"{r['qlim_span_deg']:.0f}°", "right"),
-            ("µs/call", lambda r: C.fmt_num(r["value"]), "right"),
-            ("min–max", lambda r: f"{C.fmt_num(r['min'])}–{C.fmt_num(r['max'])}", "right"),
-            ("CPU µs/call", lambda r: C.fmt_num(r.get("cpu_us_per_call")), "right"),
-            (
-                "solutions mean (min–max)",
-                lambda r: f"{r['solutions_mean']:.1f} ({r['solutions_min']}–{r['solutions_max']})",
-                "right",
-            ),
-            ("distinct mod 2π", lambda r: f"{r['distinct_mod_2pi_mean']:.2f}", "right"),
-            ("q* found", lambda r: _pct(r["found_q_star"]), "right"),
-            ("all verified", lambda r: _pct(r["all_verified"]), "right"),
-            ("target", _marks, "left"),
-        ],
-    )
-    summary = [(r, t) for r in rows for t in C.row_targets(r)]
-    if summary and not rep.json_only:
-        from rich.markup import escape
-        from rich.table import Table
-
-        tab = Table(title="Targets", title_justify="left", title_style="bold")
-        for h, j in (
-            ("target", "left"),
-            ("bench", "left"),
-            ("robot", "left"),
-            ("variant", "left"),
-            ("value", "right"),
-            ("threshold", "right"),
-            ("", "left"),
-        ):
-            tab.add_column(h, justify=j)
-        for r, t in summary:
-            variant = r.get("seeds", "")
-            if r.get("pinned"):
-                variant = f"{r['pinned']['joint']} ±{r['pinned']['within']:g}"
-            tab.add_row(
-                escape(t["text"]),
-                r["bench"],
-                f"{r['robot']} ({r['model']})",
-                variant,
-                C.fmt_num(t["value"]),
-                C.fmt_num(t["threshold"]),
-                C.pass_mark(t),
-            )
-        rep.out.print(tab)
-    rep.print_notes()
 
 
 # --------------------------------------------------------------------------- main

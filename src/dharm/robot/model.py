@@ -324,35 +324,30 @@ class Robot:
            warm_start=None):
         """Solve inverse kinematics for T_base_tool (4, 4) or a stack (..., 4, 4).
 
-        Options: `dharm.ik.IKOptions`'s — tol_pos [m], tol_rot [rad], mask, weights,
-        joint_limits, restarts, seed, max_iterations, time_budget [s], method "auto" |
-        "analytic" | "numerical"; `robot.ik_solver(**options)` checks them once for many
-        calls. `q0` (n,) or (..., n): default the middle of the limits. `warm_start`: a
-        `dharm.learn.LearnedIK` whose proposal for (T, q0) is the first seed.
+        Options: `dharm.ik.IKOptions`'s (tol_pos [m], tol_rot [rad], mask, weights, …, method
+        "auto" | "analytic" | "numerical"); `robot.ik_solver(**options)` checks them once.
+        `q0` (n,) or (..., n): default mid-limits. `warm_start`: a `dharm.learn.LearnedIK`.
         Returns: IKResult (arrays for a stack), success verified by FK and the limits.
         """
         from dharm.ik.front import options_of, solver_for
 
-        options = options_of(tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed,
-                             max_iterations, time_budget, method)
-        return solver_for(self, options).solve(T, q0, warm_start=warm_start)
+        o = options_of(tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed,
+                       max_iterations, time_budget, method)
+        return solver_for(self, o).solve(T, q0, warm_start=warm_start)
 
     def ik_solver(self, **options):
         """Return a reusable `dharm.ik.IKSolver`: ``.solve(T, q0)`` is ``robot.ik(T, q0, **options)``."""
         from dharm.ik.front import IKOptions, IKSolver
-
         return IKSolver(self, IKOptions(**options))
 
     def ik_all(self, T, q_ref=None, *, joint_weights=None, method: str = "auto",
                seeds: int = 96, seed: int = 0, free_values=None, parameter: str = "q3"):
         """Return every distinct verified solution inside the limits, (k, n), nearest q_ref first.
 
-        Closed form for 6R arms with a spherical wrist, UR-type arms and 7R S-R-S arms
-        (sweeping `parameter` "q3" or "psi" over `free_values`); else, or with method
-        "numerical", a search from `seeds` starts. See `dharm.ik.multi.ik_all`.
+        Closed form where the arm has one (a 7R S-R-S arm sweeps `parameter` "q3" | "psi"
+        over `free_values`), else a search from `seeds` starts; see `dharm.ik.multi.ik_all`.
         """
         from dharm.ik.multi import ik_all
-
         return ik_all(self, T, q_ref, joint_weights=joint_weights, method=method, seeds=seeds,
                       seed=seed, free_values=free_values, parameter=parameter)
     # fmt: on

@@ -18,7 +18,9 @@ from dharm.kernels.closed_form.spherical import spherical_6r
 from dharm.kernels.closed_form.srs import srs_7r, srs_7r_psi
 from dharm.kernels.closed_form.subproblems import TWO_PI, wrap
 from dharm.kernels.closed_form.ur import ur_6r
-from dharm.kernels.ik import _descend, _workspace, pose_residual, pose_status
+from dharm.kernels.ik import pose_status
+from dharm.kernels.linalg import pose_residual
+from dharm.kernels.lm import descend, workspace
 
 # Family codes (a constant per compiled entry point).
 SPHERICAL_6R = 0
@@ -98,8 +100,11 @@ def _reproduces(F, types, T, q, A, tol_pos, tol_rot_chord):
 def _polish(F, types, T, q, qlim, tol_pos, tol_rot):
     # A few Gauss–Newton steps, without limits, on a candidate that lost digits. Its own
     # function: the LM workspace is allocated only for the rare candidate that needs it.
-    work = _workspace(types.shape[0])
-    _descend(F, types, T, q, qlim, _ALL, 0.01 * tol_pos, 0.01 * tol_rot, 8, False, work)
+    n = types.shape[0]
+    held = np.zeros(n, dtype=np.bool_)
+    descend(
+        F, types, T, q, qlim, _ALL, held, 0.01 * tol_pos, 0.01 * tol_rot, 8, False, workspace(n)
+    )
 
 
 @njit(cache=True, reads=("F", "types", "T", "qlim"))
