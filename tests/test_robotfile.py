@@ -600,7 +600,7 @@ NAME_POOL = ["shoulder", "elbow", "wrist_1", "yes", "null", "1", "0x1f", "on", "
 @st.composite
 def robot_docs(draw):
     """A random valid robot file as a mapping, in random units."""
-    n = draw(st.integers(1, 8), label="n")
+    n = draw(st.integers(1, 8))
     length = draw(st.sampled_from(["m", "mm"]))
     angle = draw(st.sampled_from(["rad", "deg"]))
     L = 1e3 if length == "mm" else 1.0
