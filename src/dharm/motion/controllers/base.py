@@ -15,7 +15,7 @@ import numpy as np
 from dharm.motion.controllers.options import TrackOptions
 from dharm.motion.path import Path
 
-__all__ = ["Controller"]
+__all__ = ["Controller", "run_loop"]
 
 
 class Controller(ABC):
@@ -50,3 +50,22 @@ class Controller(ABC):
 
     def __repr__(self) -> str:
         return f"<controller {self.name!r}: {self.summary}>"
+
+
+def run_loop(kernel, robot, path: Path, q0: np.ndarray, pairs, *rest) -> tuple[int, int]:
+    """Call a compiled tracking loop with the chain, path and start every loop takes first.
+
+    `rest` are the loop's own arguments (its options record, weights, limits, out).
+    Returns (rows written, status).
+    """
+    M, status = kernel(
+        robot.F,
+        robot.joint_codes,
+        pairs,
+        np.ascontiguousarray(path.poses),
+        np.ascontiguousarray(path.twists),
+        float(path.dt),
+        q0,
+        *rest,
+    )
+    return int(M), int(status)

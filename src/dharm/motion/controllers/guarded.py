@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from dharm.motion.controllers.base import Controller
+from dharm.motion.controllers.base import Controller, run_loop
 
 __all__ = ["Guarded"]
 
@@ -32,18 +32,15 @@ class Guarded(Controller):
     def run(self, robot, path, q0, options, pairs, out) -> tuple[int, int]:
         from dharm.kernels.control import track_guarded
 
-        M, status = track_guarded(
-            robot.F,
-            robot.joint_codes,
-            pairs,
-            np.ascontiguousarray(path.poses),
-            np.ascontiguousarray(path.twists),
-            float(path.dt),
+        return run_loop(
+            track_guarded,
+            robot,
+            path,
             q0,
+            pairs,
             options.record(path),
             np.sqrt(np.asarray(options.task_weights)),
             robot.qd_max,
             robot.qlim,
             out,
         )
-        return int(M), int(status)

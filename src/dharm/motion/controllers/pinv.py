@@ -6,9 +6,7 @@ limits are recorded, not enforced.
 
 from __future__ import annotations
 
-import numpy as np
-
-from dharm.motion.controllers.base import Controller
+from dharm.motion.controllers.base import Controller, run_loop
 
 __all__ = ["PseudoInverse"]
 
@@ -29,15 +27,4 @@ class PseudoInverse(Controller):
 
 def _plain(kernel, robot, path, q0, o, pairs, out) -> tuple[int, int]:
     # The unweighted loop shared by pinv and dls.
-    M, status = kernel(
-        robot.F,
-        robot.joint_codes,
-        pairs,
-        np.ascontiguousarray(path.poses),
-        np.ascontiguousarray(path.twists),
-        float(path.dt),
-        q0,
-        o,
-        out,
-    )
-    return int(M), int(status)
+    return run_loop(kernel, robot, path, q0, pairs, o, out)
