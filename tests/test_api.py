@@ -44,3 +44,30 @@ def test_import_does_not_load_numba_scipy_or_matplotlib():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_root_motion_functions_have_the_real_signatures():
+    # dharm.track / screen / replan are the motion functions themselves (loaded on first
+    # use), so their signatures are the real ones: no **options checked at run time.
+    import inspect
+
+    from dharm.motion.controllers import TrackOptions
+    from dharm.motion.replanning import replan
+    from dharm.motion.screening import screen
+    from dharm.motion.tracking import track
+
+    assert (dharm.track, dharm.screen, dharm.replan) == (track, screen, replan)
+    for func in (dharm.track, dharm.screen, dharm.replan):
+        kinds = [p.kind for p in inspect.signature(func).parameters.values()]
+        assert inspect.Parameter.VAR_KEYWORD not in kinds, func
+    options = inspect.signature(dharm.track).parameters["options"]
+    assert options.kind is inspect.Parameter.KEYWORD_ONLY and "TrackOptions" in str(
+        options.annotation
+    )
+    assert TrackOptions().damping == inspect.signature(dharm.track).parameters["damping"].default
+
+
+def test_import_does_not_load_motion():
+    code = "import sys, dharm; print(any(m.startswith('dharm.motion') for m in sys.modules))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"

@@ -127,6 +127,20 @@ def test_task_from_a_dict_builds_every_segment_type(tmp_path):
         assert 0.05 * (1 - 1e-3) <= v[rows].max() <= 0.05 * (1 + 1e-3)
 
 
+def test_task_choices_come_from_the_controller_and_strategy_tables(monkeypatch):
+    # One table each: a controller or strategy added to motion's table is a valid task
+    # choice at once, and the error lists the table's names.
+    import dharm.app.task as task_module
+    from dharm.motion import controllers, replanning
+
+    monkeypatch.setitem(controllers.CONTROLLERS, "probe_ctl", controllers.CONTROLLERS["dls"])
+    task = task_from_dict({**copy.deepcopy(GOOD), "controller": "probe_ctl"}, where="inline")
+    assert task.controller == "probe_ctl"
+    assert task_module.strategies() == ("auto", *replanning.STRATEGIES, "none")
+    with pytest.raises(TaskFileError, match=r"controller.*'pinv', 'dls', 'guarded', 'probe_ctl'"):
+        task_from_dict({**copy.deepcopy(GOOD), "controller": "nope"}, where="inline")
+
+
 def test_units_mm_and_rad_give_the_same_task_as_m_and_deg(tmp_path):
     data = copy.deepcopy(GOOD)
     data["units"] = {"length": "mm", "angle": "rad"}

@@ -29,28 +29,6 @@ from dharm.robot import Robot
 from dharm.singularity.measures import Measures, measures
 from dharm.singularity.thresholds import Thresholds
 
-
-def screen(robot, path, q0, **options):
-    """Screen a planned path for singularities; see `dharm.motion.screening.screen`."""
-    from dharm.motion.screening import screen as _screen
-
-    return _screen(robot, path, q0, **options)
-
-
-def track(robot, path, q0, controller="guarded", **options):
-    """Track a path at its servo period; see `dharm.motion.tracking.track`."""
-    from dharm.motion.tracking import track as _track
-
-    return _track(robot, path, q0, controller=controller, **options)
-
-
-def replan(robot, path, q0, **options):
-    """Replan a path that failed its screen; see `dharm.motion.replanning.replan`."""
-    from dharm.motion.replanning import replan as _replan
-
-    return _replan(robot, path, q0, **options)
-
-
 _SUBPACKAGES = (
     "bringup",
     "calibrate",
@@ -72,6 +50,13 @@ def check_many(tasks, client=None, *, progress: bool = False):
     return _check_many(tasks, client, progress=progress)
 
 
+#: Screening, tracking and replanning, from `dharm.motion` (loaded on first use).
+_MOTION = {
+    "replan": "dharm.motion.replanning",
+    "screen": "dharm.motion.screening",
+    "track": "dharm.motion.tracking",
+}
+
 #: The path check, from `dharm.app` (loaded on first use).
 _APP = ("CheckResult", "list_tasks", "load_task", "run_check")
 
@@ -86,6 +71,10 @@ def __getattr__(name):
         from dharm.motion.guard import Guard
 
         return Guard
+    if name in _MOTION:
+        # The functions themselves, with their real signatures (`track`'s options=
+        # TrackOptions and keywords), not forwarders taking **options.
+        return getattr(importlib.import_module(_MOTION[name]), name)
     if name in _APP:
         import dharm.app
 

@@ -77,12 +77,23 @@ from dharm.io.fields import (
     read_units,
     shown,
 )
+from dharm.motion import controllers as _controllers
 from dharm.motion.path import PEAK_RATE, SERVO_PERIOD, Path
+from dharm.motion.replanning import STRATEGIES as _REPLANNERS
 from dharm.robot import PRISMATIC, Robot
 from dharm.todh import rebuild
 
-STRATEGIES = ("auto", "nullspace", "offset", "detour", "none")
-CONTROLLERS = ("pinv", "dls", "guarded")
+
+def strategies() -> tuple[str, ...]:
+    """Return the task file's `strategy` choices: "auto", the replanning table's, "none"."""
+    return ("auto", *_REPLANNERS, "none")
+
+
+def controllers() -> tuple[str, ...]:
+    """Return the task file's `controller` choices: `dharm.motion.controllers.CONTROLLERS`."""
+    return _controllers.names()
+
+
 _TOP_KEYS = (
     "name",
     "description",
@@ -115,7 +126,7 @@ class Task:
     robot: the arm with the task's extra tool applied; q_start (n,) [rad, m]; path: the
     timed Cartesian path of the tool (T_base_tool), starting at ``robot.fk(q_start)``;
     thresholds: a plain dict of `dharm.singularity.Thresholds` fields; strategy and
-    controller: names (see STRATEGIES, CONTROLLERS); name; source: the file it came
+    controller: names (see `strategies()`, `controllers()`); name; source: the file it came
     from (None for a task built from a dict); description.
     """
 
@@ -245,8 +256,8 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
         q_start=q_start,
         path=path,
         thresholds=thresholds,
-        strategy=read_choice(data.get("strategy", "auto"), STRATEGIES, at, "strategy"),
-        controller=read_choice(data.get("controller", "guarded"), CONTROLLERS, at, "controller"),
+        strategy=read_choice(data.get("strategy", "auto"), strategies(), at, "strategy"),
+        controller=read_choice(data.get("controller", "guarded"), controllers(), at, "controller"),
         source=None,
         description=text["description"],
         tolerances=_tolerances(data, at, length, angle),
