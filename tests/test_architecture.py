@@ -22,10 +22,13 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 #: lower one. A name is the first component below ``dharm`` (a package or a module).
 #: `_repr` and `_version` are private helpers beside `errors`; `todh` (a Robot's DH
 #: description) takes a Robot, so it sits above `robot`, beside `diagnostics`.
+#: `parallel` (the chunked map on an executor) is not in DESIGN.md: singularity's scan and
+#: catalogue and learn's data sets use it, so it sits below them, not in `distributed`.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("kernels",),
     ("errors", "_repr", "_version"),
     ("checks",),
+    ("parallel",),
     ("se3",),
     ("dh",),
     ("robot",),

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 from dharm.app.pipeline import CheckResult, run_check
 from dharm.app.task import Task, resolve_task
 from dharm.errors import InputError
+from dharm.parallel import run_chunks
 
 __all__ = ["FleetResult", "check_many"]
 
@@ -63,8 +64,6 @@ def check_many(tasks, client=None, *, progress: bool = False) -> FleetResult:
         raise InputError("tasks: expected at least one task")
     if client is None:
         return FleetResult(tuple(run_check(t) for t in loaded))
-    from dharm.distributed.chunks import run_chunks
-
     results = run_chunks(
         client,
         run_check,

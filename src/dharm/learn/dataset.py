@@ -16,6 +16,7 @@ import numpy as np
 from dharm.errors import InputError
 from dharm.learn.log import read_log
 from dharm.learn.model import atomic_savez
+from dharm.parallel import run_chunks
 
 #: The seed article's pose noise: ±5 mm per axis, up to 2° about a random axis [m, rad].
 SEED_POSE_NOISE = (0.005, math.radians(2.0))
@@ -241,8 +242,6 @@ def make_dataset(
         for k, (_, m) in enumerate(spans)
     ]
     if client is not None:
-        from dharm.distributed.chunks import run_chunks
-
         parts = run_chunks(
             client,
             _chunk_samples,

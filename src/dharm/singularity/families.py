@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.parallel import chunk_size, map_batches
 from dharm.singularity.angles import degrees_text
 from dharm.singularity.kinds import Scene, classify
 from dharm.singularity.kinds.geometry import wrist_centre
@@ -162,9 +163,6 @@ def _search(robot, seeds, iterations, seed, client=None):
     if client is None:
         Q = _descend(robot, Q, iterations)
     else:
-        from dharm.distributed.batches import map_batches
-        from dharm.distributed.chunks import chunk_size
-
         # A seed costs ~80 Jacobian passes: small chunks, on the kernels' 32-row blocks.
         rows = chunk_size(len(Q), client, align=32, smallest=32)
         Q = map_batches(

@@ -12,6 +12,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from dharm.errors import DharmError, InputError
+from dharm.parallel import run_chunks
 from dharm.se3 import check_finite
 from dharm.singularity.grid_map import FIGURES, SingularityMap
 from dharm.singularity.measures import watched_groups, watched_pairs
@@ -138,8 +139,6 @@ def _scan_chunk(F, types, pairs, q0, idx, grid, sizes, start, count) -> np.ndarr
 
 def _scan_on(client, args, spans, out, label, progress) -> None:
     # The same chunks as a local scan, run by the cluster's workers.
-    from dharm.distributed.chunks import run_chunks
-
     # The small inputs travel with every task (not scattered): a chunk whose worker dies
     # can then be rerun on any other.
     parts = run_chunks(
