@@ -22,6 +22,9 @@ options and adds four things.
   of the wrong shape formats both shapes with f-strings, which compiles its unicode
   machinery into every kernel that assigns an array to a slice; in dharm's kernels that
   error carries the shapes as exception arguments instead (see `_Dispatcher.compile`).
+- **Kernels ship compiled.** When the user's cache misses, the kernel is read from the
+  prebuilt tier shipped with dharm (`dharm.kernels._prebuilt`: built on one CPU kind,
+  Python and numba, keyed by a digest of all kernel sources) before it is compiled.
 - **Twins get their own files.** ``njit(...)(other.py_func)`` (the thread-free twin of a
   parallel kernel) writes to its own cache entry: numba keys entries by source and
   signature only, so a twin could load the parallel build from the cache.
@@ -43,6 +46,7 @@ from numba.core.compiler_lock import global_compiler_lock
 from numba.core.registry import CPUDispatcher
 from numba.extending import overload
 
+from dharm.kernels import _prebuilt
 from dharm.kernels import notice as _notice
 
 __all__ = ["njit"]
@@ -84,11 +88,17 @@ class _Cache(FunctionCache):
     def __init__(self, py_func, suffix: str = ""):
         super().__init__(py_func)
         f = self._cache_file
+        base = self._impl.filename_base + suffix
         self._cache_file = IndexDataCacheFile(
             cache_path=self._cache_path,
-            filename_base=self._impl.filename_base + suffix,
+            filename_base=base,
             source_stamp=(f._source_stamp, _kernels_stamp()),
         )
+        # The prebuilt tier (`_prebuilt`): read after the user's cache misses; in build
+        # mode the only cache, read and written.
+        self._shipped = _prebuilt.shipped_file(py_func, base)
+        if self._shipped is not None and _prebuilt.building():
+            self._cache_file = self._shipped
 
     def _files(self) -> list[str]:
         index = self._cache_file._index_path
@@ -115,13 +125,20 @@ class _Cache(FunctionCache):
             _say(f"{what}; removed it and compiling it again")
 
     def load_overload(self, sig, target_context):
-        try:
+        if self._cache_file is self._shipped:  # build mode: errors must show
             return super().load_overload(sig, target_context)
+        try:
+            cres = super().load_overload(sig, target_context)
         except Exception as exc:  # noqa: BLE001 - any unreadable entry is rebuilt
             self._discard(exc)
-            return None
+            cres = None
+        if cres is None:
+            cres = _prebuilt.load(self, sig, target_context)
+        return cres
 
     def save_overload(self, sig, data):
+        if self._cache_file is self._shipped:  # build mode: a failed save must show
+            return super().save_overload(sig, data)
         try:
             super().save_overload(sig, data)
         except Exception:  # noqa: BLE001 - e.g. an index corrupted by another process
