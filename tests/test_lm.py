@@ -144,3 +144,27 @@ def test_held_joint_lowers_the_error_of_the_rest():
     start = pose_error(robot.fk(q0), T)
     assert q[0] == q0[0]
     assert pos + ang < start[0] + start[1]
+
+
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_polish_takes_descends_steps_bit_for_bit(name):
+    # lm.polish is descend with nothing held and no limits: the same q, to the last bit,
+    # from candidates a little off their target (and from one far off, which may fail).
+    r = dharm.load(name)
+    rng = np.random.default_rng(11)
+    held = np.zeros(r.n, dtype=np.bool_)
+    met = 0
+    for scale in (1e-7, 1e-5, 1e-3, 0.3):
+        q_star = rng.uniform(r.qlim[:, 0], r.qlim[:, 1])
+        T = r.fk(q_star)
+        q0 = q_star + scale * rng.standard_normal(r.n)
+        a, b = q0.copy(), q0.copy()
+        ok = lm.polish(r.F, r.joint_codes, T, a, ALL_ROWS, 1e-9, 1e-9, 8)
+        _, _, _, ok_d = lm.descend(
+            r.F, r.joint_codes, T, b, r.qlim, ALL_ROWS, held, 1e-9, 1e-9, 8, False,
+            lm.workspace(r.n),
+        )  # fmt: skip
+        assert np.array_equal(a, b)
+        assert ok == ok_d
+        met += ok
+    assert met >= 3

@@ -12,7 +12,8 @@ set). Joints marked `held` never move: the descent runs over the others alone.
 
 Entry points: `workspace(n)` makes the scratch arrays of a descent (reuse them across
 calls), `descend(...)` runs one descent in place, `descend_once(...)` (Python) runs one
-from a copy of q0 and returns the result.
+from a copy of q0 and returns the result, `polish(...)` runs descend's steps with no
+limit or held joint (a much smaller compile, for the closed-form polish).
 
 Units: F, T in [m]; q in [rad] (revolute) or [m] (prismatic); tolerances [m], [rad].
 """
@@ -25,7 +26,7 @@ from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
 from dharm.kernels.linalg import cholesky_solve, masked_errors, pose_residual
 
-__all__ = ["descend", "descend_once", "limit", "workspace"]
+__all__ = ["descend", "descend_once", "limit", "polish", "workspace"]
 
 TWO_PI = 2.0 * np.pi
 LAMBDA_MIN = 1e-10
@@ -174,6 +175,68 @@ def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, w
                 break  # stuck: a local minimum or a limit; let a restart try
     mp, mr = masked_errors(e, w)
     return it, pos, ang, mp <= tol_pos and mr <= tol_rot
+
+
+@njit(cache=True, reads=("F", "types", "T", "w"))
+def polish(F, types, T, q, w, tol_pos, tol_rot, max_iter):
+    """`descend` without limits or held joints: q (n,) polished toward T in place.
+
+    The same steps, bit for bit, as ``descend(..., held=none, limits=False)`` (the same
+    λ schedule, normal equations and Cholesky solve; no active set, since nothing is
+    held or bounded), for the closed-form solvers' candidates that lost digits near a
+    singularity: this costs about a quarter of `descend`'s compile, which a closed-form
+    arm otherwise pays only for this. Returns True when the tolerances are met.
+    """
+    n = types.shape[0]
+    A = np.empty((3, 4))
+    A_new = np.empty((3, 4))
+    J = np.empty((6, n))
+    J_new = np.empty((6, n))
+    e = np.empty(6)
+    e_new = np.empty(6)
+    H = np.empty((n, n))
+    g = np.empty(n)
+    dq = np.empty(n)
+    q_new = np.empty(n)
+    _pose_jacobian(F, types, q, A, J)
+    pos, ang = pose_residual(T, A, e)
+    E = _energy(e, w)
+    mu = 0.1
+    it = 0
+    E_check = E
+    while it < max_iter or (it < POLISH_FACTOR * max_iter and pos + ang < POLISH_BELOW):
+        mp, mr = masked_errors(e, w)
+        if mp <= tol_pos and mr <= tol_rot:
+            return True
+        if it > 0 and it % STALL_WINDOW == 0:
+            if E > STALL_RATIO * E_check and pos + ang > POLISH_BELOW:
+                break
+            E_check = E
+        it += 1
+        _normal_equations(J, w, e, mu * E + LAMBDA_MIN, H, g)
+        if not cholesky_solve(H, g, n, dq):
+            mu *= 4.0
+            continue
+        for i in range(n):
+            q_new[i] = q[i] + dq[i]
+        _pose_jacobian(F, types, q_new, A_new, J_new)
+        pos_new, ang_new = pose_residual(T, A_new, e_new)
+        E_new = _energy(e_new, w)
+        if E_new < E:
+            for i in range(n):
+                q[i] = q_new[i]
+            E = E_new
+            pos, ang = pos_new, ang_new
+            J, J_new = J_new, J
+            A, A_new = A_new, A
+            e, e_new = e_new, e
+            mu = max(mu * 0.5, 1e-6)
+        else:
+            mu *= 4.0
+            if mu > 1e8:
+                break
+    mp, mr = masked_errors(e, w)
+    return mp <= tol_pos and mr <= tol_rot
 
 
 @njit(cache=True)

@@ -4,7 +4,7 @@
 transform F_i, and the bottom row, always (0, 0, 0, 1) in F, carries joint data instead:
 ``chain[i, 3, 0]`` is the kind code of joint i + 1 (0 revolute, 1 prismatic; unused,
 -1, in the last transform). The kernels read F_i through its first three rows and the
-kinds through `dharm.kernels.chain.kinds`, a view, so one array is the chain's single
+kinds through `dharm.kernels.chain.kinds` (an int64 copy), so one array is the chain's single
 argument. Packing needs numpy only (no numba): models build it when they are made.
 """
 

@@ -20,7 +20,7 @@ from dharm.kernels.closed_form.subproblems import TWO_PI, wrap
 from dharm.kernels.closed_form.ur import ur_6r
 from dharm.kernels.ik import pose_status
 from dharm.kernels.linalg import pose_residual
-from dharm.kernels.lm import descend, workspace
+from dharm.kernels.lm import polish
 
 # Family codes (a constant per compiled entry point).
 SPHERICAL_6R = 0
@@ -97,17 +97,6 @@ def _reproduces(F, types, T, q, A, tol_pos, tol_rot_chord):
 
 
 @njit(cache=True, reads=("F", "types", "T", "qlim"))
-def _polish(F, types, T, q, qlim, tol_pos, tol_rot):
-    # A few Gauss–Newton steps, without limits, on a candidate that lost digits. Its own
-    # function: the LM workspace is allocated only for the rare candidate that needs it.
-    n = types.shape[0]
-    held = np.zeros(n, dtype=np.bool_)
-    descend(
-        F, types, T, q, qlim, _ALL, held, 0.01 * tol_pos, 0.01 * tol_rot, 8, False, workspace(n)
-    )
-
-
-@njit(cache=True, reads=("F", "types", "T", "qlim"))
 def _select(F, types, T, qlim, raw, rflags, m, tol_pos, tol_rot, dedup, block):
     """Keep the raw candidates FK confirms, without duplicates, in raw[:k]; return (k, copies).
 
@@ -140,7 +129,7 @@ def _select(F, types, T, qlim, raw, rflags, m, tol_pos, tol_rot, dedup, block):
             pe, re = pose_residual(T, A, e)
             if pe > _POLISH * scale or re > _POLISH:
                 continue
-            _polish(F, types, T, raw[i], qlim, tol_pos, tol_rot)
+            polish(F, types, T, raw[i], _ALL, 0.01 * tol_pos, 0.01 * tol_rot, 8)
             for d in range(n):
                 raw[i, d] = wrap(raw[i, d])
             if not _reproduces(F, types, T, raw[i], A, tol_pos, chord):
