@@ -1,5 +1,11 @@
 """`python -m dharm` runs the `dharm` command."""
 
-from dharm.cli import main
+import sys
+
+try:
+    from dharm.cli import main
+except KeyboardInterrupt:  # Ctrl-C while the command's modules load: nothing written yet
+    print("dharm: interrupted", file=sys.stderr)
+    sys.exit(130)
 
 main()

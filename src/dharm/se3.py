@@ -45,8 +45,8 @@ def as_real_array(x, *, name: str) -> np.ndarray:
 
     Refused: text, ragged nests, complex values, integers beyond the float range
     (``10**400``) and masked arrays (a mask has no meaning in kinematics: fill it first).
-    numpy subclasses such as ``np.matrix`` become plain arrays; None entries become NaN,
-    which the finite checks name.
+    numpy subclasses such as ``np.matrix`` become plain arrays. A None entry is refused
+    by its index (numpy would make it a NaN and the message would name a NaN nobody typed).
     """
     if type(x) is np.ndarray and x.dtype == np.float64:
         return x
@@ -65,6 +65,8 @@ def as_real_array(x, *, name: str) -> np.ndarray:
         raise InputError(f"{name}: expected real numbers, got complex values")
     if raw.dtype.kind in "USV":
         raise InputError(f"{name}: expected numbers, got text")
+    if raw.dtype == object and raw.ndim:  # a lone None is a shape error, said by the caller
+        _refuse_none(raw, name)
     try:
         return np.array(raw, dtype=np.float64, subok=False)
     except OverflowError:
@@ -74,6 +76,13 @@ def as_real_array(x, *, name: str) -> np.ndarray:
         ) from None
     except (TypeError, ValueError) as exc:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
+
+
+def _refuse_none(raw: np.ndarray, name: str) -> None:
+    hits = np.argwhere(np.equal(raw, None))
+    if len(hits):
+        where = f"{name}[{', '.join(map(str, hits[0]))}]"
+        raise InputError(f"{where}: expected a number, got None")
 
 
 def check_finite(a: np.ndarray, *, name: str) -> None:

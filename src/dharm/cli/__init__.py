@@ -55,11 +55,35 @@ def _usage(exc) -> str:
     if isinstance(exc, click.MissingParameter) or isinstance(exc, click.BadParameter):
         message = message[0].lower() + message[1:]
     hint = f" (see `{where} --help`)" if ctx is not None else ""
-    return f"{where}: {message.rstrip('.')}{hint}"
+    return f"{where}: {message.rstrip('.')}{_what_came(exc)}{hint}"
+
+
+def _what_came(exc) -> str:
+    # Typer checks values with pydantic, whose message leaves out the value given
+    # ("Input should be a valid integer"); the value is in the validation error.
+    try:
+        value = exc.__cause__.errors()[0]["input"]
+    except (AttributeError, IndexError, KeyError, TypeError):
+        return ""
+    from dharm.checks import shown
+
+    return f", got {shown(value)}"
 
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the `dharm` console script."""
+    try:
+        _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C while the command is being set up
+        _interrupted()
+
+
+def _interrupted():
+    print("dharm: interrupted", file=sys.stderr)
+    sys.exit(130)
+
+
+def _main(argv: list[str] | None) -> None:
     import typer
 
     from dharm.kernels import notice
@@ -78,8 +102,7 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         _fail(exc.format_message(), exc.exit_code if exc.exit_code else 2)
     except (typer.Abort, KeyboardInterrupt):
-        print("dharm: interrupted", file=sys.stderr)
-        sys.exit(130)
+        _interrupted()
     except DharmError as exc:
         _fail(str(exc))
     except BrokenPipeError:  # `dharm … | head`

@@ -27,6 +27,10 @@ def unique_key_loader():
                 seen.add(key)
             return super().construct_mapping(node, deep=deep)
 
+        def construct_yaml_int(self, node):
+            _check_digits(node.value, f"line {node.start_mark.line + 1}")
+            return super().construct_yaml_int(node)
+
     # Numbers as JSON writes them, nothing else: YAML 1.1 also reads 1_0 as 10, 010 as
     # 8, 0x1f, 0b11 and 1:30 (90) as integers and 1_0.5 as a float, silent surprises in
     # a robot file; those stay text, which the field reader refuses by name. YAML 1.1
@@ -39,6 +43,7 @@ def unique_key_loader():
     UniqueKeyLoader.add_implicit_resolver(_INT, _STRICT_INT, list("-+0123456789"))
     UniqueKeyLoader.add_implicit_resolver(_FLOAT, _STRICT_FLOAT, list("-+0123456789."))
     UniqueKeyLoader.add_implicit_resolver(_FLOAT, _SPECIAL_FLOAT, list("-+."))
+    UniqueKeyLoader.add_constructor(_INT, UniqueKeyLoader.construct_yaml_int)
     return UniqueKeyLoader
 
 
@@ -54,6 +59,8 @@ MAX_BYTES = 4 << 20
 MAX_DEPTH = 32
 #: Most values a document may hold once YAML aliases are expanded.
 MAX_VALUES = 100_000
+#: Most digits of an integer (Python's own bound on converting text to int).
+MAX_DIGITS = 4300
 _PLAIN = (dict, list, str, int, float, bool, type(None))
 
 
@@ -89,8 +96,23 @@ def read_document(path, error):
     except _Refused as exc:
         raise error(f"{p}: {exc}") from None
     except RecursionError:
-        raise error(f"{p}: nested too deeply; expected at most {MAX_DEPTH} levels") from None
+        raise error(f"{p}: {_too_deep('document')}") from None
     return data
+
+
+def _too_deep(where: str) -> str:
+    return f"{where}: nested more than {MAX_DEPTH} levels deep; expected at most {MAX_DEPTH}"
+
+
+def _check_digits(digits: str, where: str) -> None:
+    # Python refuses longer integers itself, with advice (sys.set_int_max_str_digits)
+    # meant for programmers, not for the author of a robot file.
+    count = len(digits.lstrip("+-").replace("_", ""))
+    if count > MAX_DIGITS:
+        raise _Refused(
+            f"{where}: a number of {count:,} digits; expected a number of at most "
+            f"{MAX_DIGITS:,} digits"
+        )
 
 
 def _json(text: str):
@@ -102,21 +124,28 @@ def _json(text: str):
             seen.add(key)
         return dict(items)
 
+    def parse_int(digits: str) -> int:
+        _check_digits(digits, f"line {text.count(chr(10), 0, text.find(digits)) + 1}")
+        return int(digits)
+
     try:
-        return json.loads(text, object_pairs_hook=pairs)
+        return json.loads(text, object_pairs_hook=pairs, parse_int=parse_int)
+    except RecursionError:  # json's C scanner refuses deep nesting quickly; name the line
+        raise _Refused(_too_deep(f"line {_flow_depth(text)[1]}")) from None
     except json.JSONDecodeError as exc:
         raise _Refused(f"line {exc.lineno}: not valid JSON ({exc.msg})") from None
-    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+    except ValueError as exc:  # a value Python itself refuses to build
         raise _Refused(f"not a number dharm reads ({_cut(exc)})") from None
 
 
-def _flow_depth(text: str) -> int:
-    """Return the deepest nesting of [ and { in `text`, outside quotes and comments."""
+def _flow_depth(text: str) -> tuple[int, int]:
+    """Return the deepest nesting of [ and { in `text` (outside quotes and comments) and its line."""
     # PyYAML's parser slows down quadratically with flow depth (50,000 brackets: 2 s);
     # this scan is linear and lets a hostile file fail before parsing.
     depth = deepest = 0
     quote = None
-    for line in text.splitlines():
+    number = 0
+    for number, line in enumerate(text.splitlines(), 1):  # noqa: B007  (the line is returned)
         for i, ch in enumerate(line):
             if quote:
                 if ch == quote:
@@ -132,14 +161,15 @@ def _flow_depth(text: str) -> int:
                 depth = max(depth - 1, 0)
         if deepest > MAX_DEPTH:
             break
-    return deepest
+    return deepest, number
 
 
 def _yaml(text: str):
     import yaml
 
-    if _flow_depth(text) > MAX_DEPTH:
-        raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+    deepest, line = _flow_depth(text)
+    if deepest > MAX_DEPTH:
+        raise _Refused(_too_deep(f"line {line}"))
     loader = unique_key_loader()(text)
     try:
         node = loader.get_single_node()
@@ -151,7 +181,7 @@ def _yaml(text: str):
         mark = getattr(exc, "problem_mark", None)
         line = f"line {mark.line + 1}" if mark is not None else "document"
         raise _Refused(f"{line}: not valid YAML ({_cut(getattr(exc, 'problem', exc))})") from None
-    except ValueError as exc:  # e.g. an integer of more than 4300 digits
+    except ValueError as exc:  # a value Python itself refuses to build
         raise _Refused(f"not a value dharm reads ({_cut(exc)})") from None
     finally:
         loader.dispose()
@@ -190,13 +220,14 @@ def _check_size(root) -> None:
             continue
         size[key] = 1 + sum(size[id(c)] for c in children)
         depth[key] = 1 + max((depth[id(c)] for c in children), default=0)
+        where = f"line {node.start_mark.line + 1}"
         if size[key] > MAX_VALUES:
             raise _Refused(
-                f"expands to more than {MAX_VALUES:,} values (YAML anchors and aliases); "
-                "a robot or task file needs a few hundred"
+                f"{where}: YAML anchors and aliases expand to more than {MAX_VALUES:,} values; "
+                f"expected at most {MAX_VALUES:,} (a robot or task file needs a few hundred)"
             )
         if depth[key] > MAX_DEPTH:
-            raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+            raise _Refused(_too_deep(where))
 
 
 def _check_plain(data) -> None:
@@ -206,7 +237,7 @@ def _check_plain(data) -> None:
     while stack:
         value, where, level = stack.pop()
         if level > MAX_DEPTH:
-            raise _Refused(f"nested more than {MAX_DEPTH} levels deep")
+            raise _Refused(_too_deep(re.split(r"[.\[]", where)[0]))
         if not isinstance(value, _PLAIN):
             raise _Refused(
                 f"{where}: a {type(value).__name__} (a YAML tag such as !!set, !!binary or a "
