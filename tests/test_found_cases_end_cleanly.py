@@ -626,7 +626,8 @@ def test_a_corrupted_kernel_cache_recovers(tmp_path):
     expected = f"{dharm.load('ur5').fk([0.1] * 6)[0, 3].round(12)}\n"
 
     def run():
-        env = _dharm_env(NUMBA_CACHE_DIR=str(tmp_path))
+        # The user's own cache, not the shipped read-only tier that may serve fk first.
+        env = _dharm_env(NUMBA_CACHE_DIR=str(tmp_path), DHARM_PREBUILT="0")
         return subprocess.run(
             [sys.executable, "-c", program], capture_output=True, text=True, env=env, timeout=600
         )
