@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 
 import numpy as np
@@ -159,6 +160,32 @@ def test_ik_failure_names_the_aligned_pair():
     res = robot.ik(T, q0=q, method="numerical", restarts=2)
     assert not res.success
     assert "near a singularity: J3 ∥ J5" in res.reason
+    # With no watched pair, σ_min (below the default warning threshold) explains it.
+    bare = robot.replace(watched=())
+    res = bare.ik(T, q0=q, method="numerical", restarts=2)
+    smin = float(re.search(r"near a singularity \(σ_min ([0-9.e-]+)\)", res.reason).group(1))
+    assert 0 <= smin <= dharm.Thresholds().sigma_warning
+
+
+def test_the_watched_accessors_have_one_home_below_ik():
+    # The IK (below dharm.singularity) and the measures read the same functions.
+    import importlib
+
+    from dharm.robot import watch
+
+    measures = importlib.import_module("dharm.singularity.measures")
+    watched = importlib.import_module("dharm.singularity.watched")
+
+    assert measures.watched_pairs is watch.watched_pairs
+    assert measures.watched_groups is watch.watched_groups
+    assert watched.alignment is watch.alignment
+    t = dharm.Thresholds()
+    assert (t.p_warning, t.p_critical, t.sigma_warning, t.sigma_critical) == (
+        0.95,
+        0.99,
+        0.02,
+        0.005,
+    )
 
 
 def test_screen_reason_names_the_aligned_pair():

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from dharm.kernels.defaults import P_WARNING, SIGMA_WARNING
+from dharm.robot.watch import alignment, watched_pairs
+
 
 def kernels():
     """Return `dharm.kernels.ik` (numba loads on the first solve, not at import)."""
@@ -81,19 +84,19 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
 
 def _singular_note(robot, q) -> str:
     # Name what makes the closest configuration ill-conditioned: the lined-up watched
-    # pair, or σ_min when no watched pair explains it.
-    from dharm.singularity.measures import measures
-    from dharm.singularity.thresholds import Thresholds
-    from dharm.singularity.watched import alignment
-
+    # pair, or σ_min when no watched pair explains it. The IK sits below
+    # `dharm.singularity`, so it reads the robot's watched pairs and the measures kernel
+    # directly, with the state rule's default warning thresholds.
     if not np.isfinite(q).all():
         return ""
-    th = Thresholds()
-    pair = alignment(robot, q, p_min=th.p_warning)
+    pair = alignment(robot, q, p_min=P_WARNING)
     if pair:
         return f"; the closest configuration is near a singularity: {pair} line up"
-    smin = measures(robot, q).sigma_min
-    if smin <= th.sigma_warning:
+    from dharm.kernels import measures  # numba is loaded: a solve has run
+
+    figures, _ = measures.measures(robot.F, robot.joint_codes, q, watched_pairs(robot))
+    smin = figures[0]  # σ_min first (`dharm.kernels.measures.ROWS`)
+    if smin <= SIGMA_WARNING:
         return f"; the closest configuration is near a singularity (σ_min {smin:.2g})"
     return ""
 

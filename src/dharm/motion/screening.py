@@ -13,6 +13,7 @@ import numpy as np
 from dharm._repr import short_repr
 from dharm.errors import InputError
 from dharm.motion.path import Path
+from dharm.robot.watch import alignment
 from dharm.se3 import as_real_array, check_finite
 from dharm.singularity.measures import Measures, measures
 from dharm.singularity.thresholds import (
@@ -232,8 +233,6 @@ def screen_joints(
 def _cause(robot, t, q, m, critical, p_warning) -> str:
     # The worst critical sample and what makes it so: the watched pair that lines up
     # (highest P), or σ_min when no watched pair is past its threshold.
-    from dharm.singularity.watched import alignment
-
     P = np.asarray(m.parallel_index).reshape(-1)
     idx = np.flatnonzero(critical)
     k = int(idx[np.argmax(P[idx])])

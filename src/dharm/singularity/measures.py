@@ -8,16 +8,14 @@ All four figures come from the world-frame Jacobian (linear rows [m/rad], angula
 
 from __future__ import annotations
 
-import weakref
-from collections.abc import Sequence
 from dataclasses import dataclass
 from types import ModuleType
 
 import numpy as np
 
 from dharm._repr import short_repr
-from dharm.errors import InputError
 from dharm.kernels import PARALLEL_FROM
+from dharm.robot.watch import watched_groups, watched_pairs
 from dharm.se3 import check_finite
 from dharm.singularity.thresholds import State, Thresholds
 
@@ -77,73 +75,6 @@ class Measures:
         from dharm.singularity.thresholds import state
 
         return state(self, thresholds)
-
-
-def watched_groups(robot, joints=None) -> tuple[tuple[str, ...], ...]:
-    """Return the groups of joint names whose axes the parallel index watches.
-
-    `joints` is None (the model's `robot.watched`), one group of names such as
-    ``["J4", "J6"]``, or a list of groups such as ``[["J1", "J3"], ["J5", "J7"]]``; a
-    group is a pair or more (every two of its axes are compared). Raises InputError
-    naming an unknown joint and the valid names, and for an empty list (it would watch
-    nothing, and P would read 0 whatever the arm does).
-    """
-    if joints is None:
-        return tuple(tuple(g) for g in robot.watched)
-    expected = "a list of joint names such as ['J4', 'J6'] or a list of such lists"
-    if isinstance(joints, str) or not isinstance(joints, (Sequence, np.ndarray)):
-        raise InputError(f"joints: expected {expected}, got {joints!r}")
-    items = list(joints)
-    if not items:
-        raise InputError(
-            f"joints: expected at least one group of ≥ 2 joint names such as "
-            f"{list(robot.joint_names[:2])}, got an empty list (P of no axes would be 0)"
-        )
-    if all(isinstance(j, str) for j in items):
-        groups = [items]
-    elif all(not isinstance(g, str) and isinstance(g, (Sequence, np.ndarray)) for g in items):
-        groups = [list(g) for g in items]
-    else:
-        raise InputError(f"joints: expected {expected}, got {joints!r}")
-    out = []
-    for group in groups:
-        for j in group:
-            if not isinstance(j, str) or j not in robot.joint_names:
-                raise InputError(
-                    f"joints: expected names from {list(robot.joint_names)} of {robot.name}, "
-                    f"got {j!r}"
-                )
-        if len(group) < 2 or len(set(group)) != len(group):
-            raise InputError(f"joints: expected a group of ≥ 2 distinct joint names, got {group}")
-        out.append(tuple(group))
-    return tuple(out)
-
-
-_default_pairs: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
-def watched_pairs(robot, joints=None) -> np.ndarray:
-    """Return the watched joint pairs as 0-based indices (m, 2) int64 (see `watched_groups`)."""
-    # The model's own pairs are looked up once per robot (robots are immutable): a
-    # control loop calling measures at 1 kHz should not re-parse names every cycle.
-    if joints is not None:
-        return _pairs(robot, watched_groups(robot, joints))
-    pairs = _default_pairs.get(robot)
-    if pairs is None:
-        pairs = _pairs(robot, watched_groups(robot, None))
-        _default_pairs[robot] = pairs
-    return pairs
-
-
-def _pairs(robot, groups) -> np.ndarray:
-    # Every two joints of every group, as 0-based indices (m, 2).
-    idx = [
-        (robot.joint_names.index(g[a]), robot.joint_names.index(g[b]))
-        for g in groups
-        for a in range(len(g))
-        for b in range(a + 1, len(g))
-    ]
-    return np.array(idx, dtype=np.int64).reshape(-1, 2)
 
 
 def _evaluate(robot, q, joints, kernel: str):

@@ -15,6 +15,7 @@ from enum import IntEnum
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.kernels.defaults import P_CRITICAL, P_WARNING, SIGMA_CRITICAL, SIGMA_WARNING
 
 __all__ = [
     "CRITICAL",
@@ -106,10 +107,10 @@ class Thresholds:
     A figure at a threshold counts as past it (P ≥ p_*, σ_min ≤ sigma_*, condition ≥ *).
     """
 
-    p_warning: float = 0.95
-    p_critical: float = 0.99
-    sigma_warning: float = 0.02
-    sigma_critical: float = 0.005
+    p_warning: float = P_WARNING
+    p_critical: float = P_CRITICAL
+    sigma_warning: float = SIGMA_WARNING
+    sigma_critical: float = SIGMA_CRITICAL
     condition_warning: float | None = None
     condition_critical: float | None = None
 

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm.robot.watch import alignment
 from dharm.singularity.angles import in_limits
 
 __all__ = ["WatchedAxes", "WatchedPair", "alignment", "find_watched", "watched_axes"]
@@ -356,31 +357,3 @@ def _distinct(V, qlim) -> tuple[tuple[float, ...], ...]:
 def _reachable(x, lo, hi) -> float:
     shown = in_limits(x, lo, hi)
     return x if shown is None else round(shown, 9) + 0.0
-
-
-def alignment(robot, q, *, p_min: float = 0.95) -> str:
-    """Return the watched pair lined up at one configuration q (n,), in words, or "".
-
-    ``"J4 ∥ J6 (P 0.99998, J5 = 0.36°)"``: the watched pair with the largest |cos| at q,
-    its P and the joints between the two (those that line them up); "" when nothing is
-    watched or P < `p_min` [-] (default the warning threshold).
-    """
-    from dharm.singularity.measures import watched_pairs
-
-    pairs = watched_pairs(robot)
-    if len(pairs) == 0:
-        return ""
-    Z = robot.joint_frames(q)[:, :3, 2]
-    cos = np.abs(np.einsum("ma,ma->m", Z[pairs[:, 0]], Z[pairs[:, 1]]))
-    k = int(np.argmax(cos))
-    if cos[k] < p_min:
-        return ""
-    i, j = (int(x) for x in pairs[k])
-    names = robot.joint_names
-    between = [
-        f"{names[m]} = {math.degrees(math.remainder(q[m], 2 * math.pi)):.3g}°"
-        for m in range(i + 1, j)
-        if robot.joint_types[m] == "revolute"
-    ]
-    extra = ", " + ", ".join(between) if 0 < len(between) <= 2 else ""
-    return f"{names[i]} ∥ {names[j]} (P {min(cos[k], 1.0):.5f}{extra})"
