@@ -20,13 +20,14 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 
 #: DESIGN.md's layers, bottom to top: a module imports only from its own layer or a
 #: lower one. A name is the first component below ``dharm`` (a package or a module).
-#: `_repr` and `_version` are private helpers beside `errors`; `todh` (a Robot's DH
+#: `_repr`, `_version` and `_views` (the table of views `viz` registers for lower layers'
+#: results) are private helpers beside `errors`; `todh` (a Robot's DH
 #: description) takes a Robot, so it sits above `robot`, beside `diagnostics`.
 #: `parallel` (the chunked map on an executor) is not in DESIGN.md: singularity's scan and
 #: catalogue and learn's data sets use it, so it sits below them, not in `distributed`.
 LAYERS: tuple[tuple[str, ...], ...] = (
     ("kernels",),
-    ("errors", "_repr", "_version"),
+    ("errors", "_repr", "_version", "_views"),
     ("checks",),
     ("parallel",),
     ("se3",),

@@ -58,3 +58,41 @@ def test_reports_show_figures_and_plots(small_check):
         images = _images(text)
         assert len(images) == 1 and _ink(images[0]) > 0.05
         assert not re.search(r"https?://", text)
+
+
+def test_views_load_from_viz_on_first_use():
+    # Robot sits below dharm.viz and never imports it: `import dharm` leaves viz out, the
+    # first view loads the module that registers the pictures.
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, dharm\n"
+        "before = 'dharm.viz' in sys.modules\n"
+        "png = dharm.load('ur5')._repr_png_()\n"
+        "print(before, 'dharm.viz.views' in sys.modules, png[:4] == b'\\x89PNG')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split() == ["False", "True", "True"]
+
+
+def test_the_view_table_finds_a_base_class_view_and_none_otherwise(monkeypatch):
+    from dharm import _views
+
+    monkeypatch.setattr(_views, "_TABLE", {})
+    monkeypatch.setattr(_views, "_PROVIDERS", ["dharm._no_such_views_module"])
+
+    class Base:
+        pass
+
+    class Child(Base):
+        pass
+
+    with pytest.raises(ModuleNotFoundError):
+        _views.find(Child(), "text/html")
+    assert _views._PROVIDERS == ["dharm._no_such_views_module"]  # kept, tried again
+    _views._PROVIDERS.clear()
+    assert _views.view(Child(), "text/html") is None
+    _views.register(Base, "text/html", lambda obj, tag: f"<{tag}>{type(obj).__name__}")
+    assert _views.view(Child(), "text/html", "b") == "<b>Child"
+    assert _views.view(Child(), "image/png") is None

@@ -3,7 +3,7 @@
 ``import dharm`` is fast: numba, scipy and matplotlib load on first use.
 """
 
-from dharm import se3
+from dharm import _views, se3
 from dharm._version import __version__
 from dharm.dh import Convention, dh_transform
 from dharm.errors import (
@@ -28,6 +28,10 @@ from dharm.models import list_models
 from dharm.robot import Robot
 from dharm.singularity.measures import Measures, measures
 from dharm.singularity.thresholds import Thresholds
+
+# The composition root wires the layers: result types below `dharm.viz` show through
+# the views it registers, loaded on the first view (`dharm._views`).
+_views.provided_by("dharm.viz.views")
 
 _SUBPACKAGES = (
     "bringup",

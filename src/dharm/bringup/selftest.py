@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dharm._views import view
 from dharm.errors import InputError
 
 #: FK → IK → FK must come back to within these [m, rad].
@@ -45,6 +46,21 @@ class JointTest:
     center_offset: float
     points: np.ndarray
     q_range: tuple[float, float]
+
+    @property
+    def fit_text(self) -> str:
+        """The fit in words: the circle's radius and its errors, or the line's."""
+        if self.fit == "circle":
+            return (
+                f"circle r = {self.radius:.4f} m, residual {self.residual:.1e} m, "
+                f"axis {self.axis_error:.1e} rad, centre {self.center_offset:.1e} m off the axis"
+            )
+        if self.fit == "line":
+            return (
+                f"line, residual {self.residual:.1e} m, "
+                f"direction {self.axis_error:.1e} rad off the axis"
+            )
+        return "the tool lies on the axis (no motion to fit)"
 
     @property
     def passed(self) -> bool:
@@ -103,21 +119,11 @@ class SelftestReport:
     def write_pngs(self, folder) -> list[Path]:
         """Write one PNG per joint sweep (``sweep_J1.png`` …) into `folder`; return the paths.
 
-        Each file is written atomically. Raises OutputError when the folder cannot be written.
+        Each file is written atomically. Raises OutputError when the folder cannot be
+        written. Drawn by `dharm.viz.views.write_sweeps` (matplotlib), which this
+        layer, below `dharm.viz`, reaches through the view table `dharm._views`.
         """
-        from dharm.io.atomic import ensure_folder
-        from dharm.viz import plot_sweep
-        from dharm.viz.output import pyplot, write_png
-
-        pyplot()
-
-        out = ensure_folder(folder)
-        paths = []
-        for jt in self.joints:
-            ax = plot_sweep(self.robot, jt.joint)
-            ax.set_title(f"{self.robot.name} {jt.joint}: {_fit_text(jt)}", fontsize=9)
-            paths.append(write_png(ax.figure, out / f"sweep_{jt.joint}.png", dpi=100))
-        return paths
+        return view(self, "sweep pngs", folder)
 
     def __str__(self) -> str:
         r = self.robot
@@ -129,7 +135,7 @@ class SelftestReport:
         for jt in self.joints:
             mark = "ok  " if jt.passed else "FAIL"
             lines.append(
-                f"  {mark} {jt.joint:>8} {jt.kind:9} unit circle {jt.unit_circle:.1e}  {_fit_text(jt)}"
+                f"  {mark} {jt.joint:>8} {jt.kind:9} unit circle {jt.unit_circle:.1e}  {jt.fit_text}"
             )
         rt = self.round_trip
         lines.append(
@@ -147,17 +153,6 @@ class SelftestReport:
 
 def _vec(v, digits=4) -> str:
     return "[" + " ".join(f"{x:+.{digits}f}" for x in v) + "]"
-
-
-def _fit_text(jt: JointTest) -> str:
-    if jt.fit == "circle":
-        return (
-            f"circle r = {jt.radius:.4f} m, residual {jt.residual:.1e} m, "
-            f"axis {jt.axis_error:.1e} rad, centre {jt.center_offset:.1e} m off the axis"
-        )
-    if jt.fit == "line":
-        return f"line, residual {jt.residual:.1e} m, direction {jt.axis_error:.1e} rad off the axis"
-    return "the tool lies on the axis (no motion to fit)"
 
 
 def fit_circle(P: np.ndarray):

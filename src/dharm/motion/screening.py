@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from dharm._repr import short_repr
+from dharm._views import view
 from dharm.errors import InputError
 from dharm.motion.path import Path
 from dharm.robot.watch import alignment
@@ -70,10 +71,8 @@ class ScreenReport:
         return self.verdict == "safe"
 
     def _repr_html_(self) -> str:
-        """A notebook shows the figures and the profile (`dharm.viz.notebook`)."""
-        from dharm.viz.notebook import screen_html
-
-        return screen_html(self)
+        """A notebook shows the figures and the profile (drawn by `dharm.viz.views`)."""
+        return view(self, "text/html")
 
     def summary(self) -> dict:
         """Return the headline figures as plain Python values (for JSON)."""

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dharm._repr import short_repr
+from dharm._views import view
 
 __all__ = ["Trajectory"]
 
@@ -110,10 +111,8 @@ class Trajectory:
         return float(self.t[-1])
 
     def _repr_html_(self) -> str:
-        """A notebook shows the figures and the profiles (`dharm.viz.notebook`)."""
-        from dharm.viz.notebook import trajectory_html
-
-        return trajectory_html(self)
+        """A notebook shows the figures and the profiles (drawn by `dharm.viz.views`)."""
+        return view(self, "text/html")
 
     def summary(self) -> dict:
         """Return the headline figures as plain Python values (for tables and JSON)."""

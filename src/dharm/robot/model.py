@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm._views import view
 from dharm.errors import InputError, ModelError, ShapeError
 from dharm.kernels.packed import pack_chain
 from dharm.robot import calls
@@ -225,11 +226,9 @@ class Robot:
         origin = f"{self.dh.convention.value} DH" if self.dh is not None else "URDF chain"
         return f"Robot({self.name!r}, n={self.n}, {kinds}, {origin})"
 
-    def _repr_png_(self) -> bytes:
-        """A notebook shows the arm with its frames (`dharm.viz.notebook.robot_png`)."""
-        from dharm.viz.notebook import robot_png
-
-        return robot_png(self)
+    def _repr_png_(self) -> bytes | None:
+        """A notebook shows the arm with its frames (drawn by `dharm.viz.views`)."""
+        return view(self, "image/png")
 
     # ----------------------------------------------------------------- kinematics
     def check_q(self, q, *, name: str = "q") -> np.ndarray:

@@ -1,7 +1,8 @@
 """What a notebook shows for dharm's objects: the arm as a PNG, reports as HTML with plots.
 
-`Robot._repr_png_`, `ScreenReport._repr_html_`, `Trajectory._repr_html_` and
-`CheckResult._repr_html_` delegate here, so Jupyter draws the arm and the profiles
+`Robot._repr_png_`, `ScreenReport._repr_html_` and `Trajectory._repr_html_` reach these
+through the view table (`dharm.viz.views` registers them), `CheckResult._repr_html_`
+(above viz) calls `check_html` directly, so Jupyter draws the arm and the profiles
 instead of printing a repr. The pictures are PNGs embedded as data, no script.
 """
 
