@@ -1,11 +1,11 @@
 """The layout DESIGN.md draws: layers that import only downwards, no import circle, and
 no source file over 400 lines.
 
-The import graph is read from the source with `ast`, never by importing it. Only
-module-level imports count (also those under a module-level ``if`` or ``try``): an
-import inside a function runs when the function does, and is the documented lazy
-exception (`Robot`'s facade methods, plotting, optional extras). Imports under
-``if TYPE_CHECKING:`` never run and are left out.
+The import graph is read from the source with `ast`, never by importing it. The graph
+(and the circle test) holds the module-level imports (also those under a module-level
+``if`` or ``try``). Imports inside functions run when the function does; they too must
+go downwards (`lazy_imports`), except in the one documented exception, `Robot`'s facade
+methods (`FACADE`). Imports under ``if TYPE_CHECKING:`` never run and are left out.
 """
 
 from __future__ import annotations
@@ -186,6 +186,76 @@ def upward(graph: dict[str, dict[str, int]], known, src: Path = SRC) -> list[str
     return out
 
 
+#: DESIGN.md's one exception to the layers: `Robot`'s facade methods import lazily from
+#: the layers above the model. DESIGN.md names `ik`, `from_urdf`, `parallel_index` and
+#: `check`; the other methods of its public API on `Robot` that reach up the same way are
+#: `ik_solver`, `ik_all`, `ik_path` (the IK front end), `to_dh` (`todh`) and the
+#: `watched` property (the pairs found from the geometry, `singularity.watched`).
+FACADE: dict[str, tuple[str, ...]] = {
+    "dharm.robot.model": (
+        "Robot.from_urdf",
+        "Robot.ik",
+        "Robot.ik_solver",
+        "Robot.ik_all",
+        "Robot.ik_path",
+        "Robot.parallel_index",
+        "Robot.to_dh",
+        "Robot.check",
+        "Robot.watched",
+    ),
+}
+
+
+def _nested_imports(tree: ast.Module):
+    # (qualified name of the function, import) for every import inside a function or a
+    # class body, outside TYPE_CHECKING blocks: what runs later than the module's import.
+    def walk(node, scope):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
+                for s in child.orelse:
+                    yield from walk_one(s, scope)
+                continue
+            yield from walk_one(child, scope)
+
+    def walk_one(node, scope):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            if scope:
+                yield ".".join(scope), node
+            return
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            yield from walk(node, [*scope, node.name])
+        else:
+            yield from walk(node, scope)
+
+    yield from walk(tree, [])
+
+
+def lazy_imports(src: Path, package: str = "dharm") -> list[tuple[str, str, str, int]]:
+    """Return (module, function, imported module, line) for every function-level import."""
+    known = modules(src, package)
+    out = []
+    for name, (path, is_package) in known.items():
+        for scope, node in _nested_imports(ast.parse(path.read_text(encoding="utf-8"))):
+            for target in _targets(name, is_package, node, known, package):
+                if target != name:
+                    out.append((name, scope, target, node.lineno))
+    return out
+
+
+def lazy_upward(found, known, src: Path = SRC, facade=None) -> list[str]:
+    """Return 'file:line: a.f imports b, a higher layer' for each upward function-level import.
+
+    The `facade` functions ({module: qualified names}, default `FACADE`) are exempt.
+    """
+    facade = FACADE if facade is None else facade
+    out = []
+    for a, scope, b, line in sorted(found):
+        if layer(b) > layer(a) and scope not in facade.get(a, ()):
+            path = known[a][0].relative_to(src)
+            out.append(f"{path}:{line}: {a}.{scope} imports {b}, a higher layer")
+    return out
+
+
 # ----------------------------------------------------------------------------- the tests
 GRAPH = import_graph(SRC)
 KNOWN = modules(SRC)
@@ -211,6 +281,19 @@ def test_layers_import_only_downwards():
     assert not found, "upward imports:\n" + "\n".join(found)
 
 
+def test_function_level_imports_go_downwards_too():
+    # A lazy import is still a dependency: only Robot's facade methods may reach up.
+    found = lazy_upward(lazy_imports(SRC), KNOWN)
+    assert not found, "upward imports inside functions:\n" + "\n".join(found)
+
+
+def test_the_facade_exception_lists_only_functions_that_exist():
+    # A renamed or removed facade method must leave FACADE too (no stale exemption).
+    scopes = {(a, scope) for a, scope, _, _ in lazy_imports(SRC)}
+    stale = [(m, f) for m, names in FACADE.items() for f in names if (m, f) not in scopes]
+    assert not stale, f"FACADE names functions with no lazy import: {stale}"
+
+
 def test_the_graph_sees_the_imports_it_should():
     # The graph reads relative, absolute and `from package import module` forms.
     assert "dharm.robot" in GRAPH["dharm"]
@@ -221,7 +304,8 @@ def test_the_graph_sees_the_imports_it_should():
 @pytest.fixture
 def toy(tmp_path):
     # A package with a circle motion ↔ viz (one import relative, under try), an
-    # upward import from kernels, a lazy import inside a function and a TYPE_CHECKING import.
+    # upward import from kernels, lazy upward imports inside a function and a method, and
+    # TYPE_CHECKING imports.
     pkg = tmp_path / "dharm"
     (pkg / "kernels").mkdir(parents=True)
     (pkg / "__init__.py").write_text("")
@@ -231,6 +315,9 @@ def toy(tmp_path):
         "from typing import TYPE_CHECKING\n"
         "if TYPE_CHECKING:\n    from dharm.cli import app\n"
         "def f():\n    from dharm.viz import plot\n"
+        "class Robot:\n"
+        "    def ik(self):\n        from . import motion\n"
+        "    def g(self):\n        if TYPE_CHECKING:\n            import dharm.cli\n"
     )
     (pkg / "motion.py").write_text("try:\n    from . import viz\nexcept ImportError:\n    pass\n")
     (pkg / "viz.py").write_text("import dharm.motion\n")
@@ -245,6 +332,23 @@ def test_a_circle_and_an_upward_import_are_found(toy):
     assert upward(graph, modules(toy), toy) == [
         "dharm/kernels/k.py:1: dharm.kernels.k imports dharm.robot, a higher layer",
         "dharm/motion.py:2: dharm.motion imports dharm.viz, a higher layer",
+    ]
+
+
+def test_an_upward_import_inside_a_function_is_found(toy):
+    found = lazy_imports(toy)
+    assert sorted(found) == [
+        ("dharm.robot", "Robot.ik", "dharm.motion", 8),
+        ("dharm.robot", "f", "dharm.viz", 5),
+    ]
+    known = modules(toy)
+    assert lazy_upward(found, known, toy, facade={}) == [
+        "dharm/robot.py:8: dharm.robot.Robot.ik imports dharm.motion, a higher layer",
+        "dharm/robot.py:5: dharm.robot.f imports dharm.viz, a higher layer",
+    ]
+    # A facade method is the documented exception; a plain function is not.
+    assert lazy_upward(found, known, toy, facade={"dharm.robot": ("Robot.ik",)}) == [
+        "dharm/robot.py:5: dharm.robot.f imports dharm.viz, a higher layer",
     ]
 
 
