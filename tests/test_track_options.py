@@ -9,7 +9,7 @@ import pytest
 
 import dharm
 from dharm.errors import InputError
-from dharm.kernels.control import TRACK_OPTIONS, track_options
+from dharm.kernels.control.options import TRACK_OPTIONS, track_options
 from dharm.motion import TrackOptions, controllers, line
 from dharm.motion.controllers import CONTROLLERS, Controller
 from dharm.motion.controllers.pinv import PseudoInverse

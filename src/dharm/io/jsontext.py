@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import enum
 import json
 import math
 
@@ -12,12 +13,16 @@ def json_safe(x):
     """Return `x` with numpy values made plain and non-finite floats spelled out.
 
     NaN becomes ``None`` (JSON ``null``), ±inf the strings ``"inf"`` / ``"-inf"``;
-    dicts, lists and tuples are converted throughout, numpy arrays become lists.
+    dicts, lists and tuples are converted throughout, numpy arrays become lists. An enum
+    member (a key too) becomes its label: a `dharm.singularity.State` is an int, which
+    `json.dumps` alone would write as its code (2), not as "critical".
     """
     import numpy as np
 
+    if isinstance(x, enum.Enum):
+        return _label(x)
     if isinstance(x, dict):
-        return {k: json_safe(v) for k, v in x.items()}
+        return {(_label(k) if isinstance(k, enum.Enum) else k): json_safe(v) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
         return [json_safe(v) for v in x]
     if isinstance(x, np.ndarray):
@@ -27,6 +32,12 @@ def json_safe(x):
     if isinstance(x, float) and not math.isfinite(x):
         return None if math.isnan(x) else ("inf" if x > 0 else "-inf")
     return x
+
+
+def _label(member: enum.Enum) -> str:
+    # A State's label ("critical"), else the member's name.
+    label = getattr(member, "label", None)
+    return label if isinstance(label, str) else member.name
 
 
 def dumps(x, **options) -> str:

@@ -190,33 +190,17 @@ def track(
     N = len(path)
     extra = int(math.ceil(o.overrun_for(path) / path.dt - 1e-9))
     n = robot.n
-    from dharm.kernels.control import (
-        COMPLETED,
-        F_COND,
-        F_DAMPING,
-        F_P,
-        F_POS,
-        F_ROT,
-        F_SCALE,
-        F_SIGMA,
-        TRACK_FIGURES,
-    )
+    from dharm.kernels.control import options as kopt
 
-    out = np.empty((N + extra, 2 * n + TRACK_FIGURES))
+    out = np.empty((N + extra, 2 * n + kopt.TRACK_FIGURES))
     M, status = ctl.run(robot, path, q0, o, pairs, out)
     fig = out[:M, 2 * n :]
     traj = Trajectory(
         t=np.arange(M) * path.dt,
         q=out[:M, :n].copy(),
         qd=out[:M, n : 2 * n].copy(),
-        pos_error=fig[:, F_POS].copy(),
-        rot_error=fig[:, F_ROT].copy(),
-        sigma_min=fig[:, F_SIGMA].copy(),
-        condition=fig[:, F_COND].copy(),
-        parallel_index=fig[:, F_P].copy(),
-        damping=fig[:, F_DAMPING].copy(),
-        speed_scale=fig[:, F_SCALE].copy(),
-        completed=status == COMPLETED,
+        **{name: fig[:, i].copy() for i, name in enumerate(kopt.ROW_FIGURES)},
+        completed=status == kopt.COMPLETED,
         reason="",
         controller=ctl.name,
         qd_max=robot.qd_max,
@@ -239,7 +223,7 @@ def _with_reason(
     traj: Trajectory, status: int, path: Path, o: TrackOptions, ctl: Controller, names
 ) -> Trajectory:
     # Say in words how tracking ended, plus what the baselines broke.
-    from dharm.kernels.control import COMPLETED, NON_FINITE
+    from dharm.kernels.control.options import COMPLETED, NON_FINITE
 
     end = traj.duration
     late = end - path.duration

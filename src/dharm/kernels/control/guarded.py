@@ -17,9 +17,9 @@ import numpy as np
 
 from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
-from dharm.kernels.control.options import COMPLETED, F_DAMPING, F_SCALE, NON_FINITE, OVERRUN
-from dharm.kernels.control.rate import _limited_solve, damping2
-from dharm.kernels.control.tracking import advance, command, finished, observe
+from dharm.kernels.control import options as opt
+from dharm.kernels.control.rate import _limited_solve, damping2, no_penalty, scratch, self_motion
+from dharm.kernels.control.tracking import GO, advance, begin, start
 
 __all__ = ["track_guarded"]
 
@@ -46,43 +46,24 @@ def track_guarded(F, types, pairs, poses, twists, dt, q0, o, sw, qd_max, qlim, o
     and qlim (n, 2) [rad, m]: the limits enforced. Rows and status as in
     `dharm.kernels.control.tracking.track_plain`; F_SCALE records the uniform speed scale.
     """
-    N = poses.shape[0]
     n = q0.shape[0]
-    p = min(6, n)
     K = out.shape[0]
     use_null = n > 6 and o.null_gain > 0.0 and (o.null_alpha > 0.0 or o.null_beta > 0.0)
     use_push = o.p_penalty > 0.0 and pairs.shape[0] > 0
-    q = q0.copy()
-    A = np.empty((3, 4))
-    J = np.empty((6, n))
-    G = np.empty((p, max(6, n)))
-    Qm = np.empty((p, p))
-    sig2 = np.empty(p)
-    e = np.empty(6)
-    b = np.empty(6)
-    figs = np.empty(5)
-    qd = np.zeros(n)
-    blocked = np.zeros(n, dtype=np.bool_)
-    pen = (np.zeros(n if use_push else 0), np.zeros(2))
-    grad = np.zeros(n if use_null else 0)
-    budget = np.empty(n)
-    for i in range(n):
-        budget[i] = o.null_share * qd_max[i]
-    M6 = np.empty((6, 6))
-    gain = np.empty(1)
-    gain[0] = o.null_gain
-    null = (grad, budget, gain, np.empty(n), M6, qd_max)
+    cyc = start(q0)
+    q, J, b, figs = cyc[0], cyc[2], cyc[4], cyc[5]
+    ws = scratch(n, False)
+    blocked, qd = ws[0], ws[4]
+    pen = (np.zeros(n), np.zeros(2)) if use_push else no_penalty()
+    null = self_motion(qd_max, n if use_null else 0, o.null_share, o.null_gain)
+    grad, M6 = null[0], null[4]
     for k in range(K):
         row = out[k]
-        if not observe(F, types, pairs, poses[min(k, N - 1)], q, A, J, e, figs, row):
-            return k + 1, NON_FINITE
-        if finished(row, n, k, N, o.tol_pos, o.tol_rot):
-            return k + 1, COMPLETED
-        if k == K - 1:
-            break
-        command(twists, k, o.gain, e, sw, b)
+        end = begin(F, types, pairs, poses, twists, k, K, cyc, row, o, sw)
+        if end != GO:
+            return k + 1, end
         lam2 = damping2(figs[0], o.sigma_damping, o.damping)
-        row[2 * n + F_DAMPING] = np.sqrt(lam2)
+        row[2 * n + opt.F_DAMPING] = np.sqrt(lam2)
         for i in range(n):
             blocked[i] = False
         if use_null:
@@ -92,9 +73,9 @@ def track_guarded(F, types, pairs, poses, twists, dt, q0, o, sw, qd_max, qlim, o
                 ns.objective_gradient(J, types, pairs, o.p_on, o.null_alpha, o.null_beta, grad, M6)
         if use_push:
             _penalty(J, types, pairs, o.p_penalty, o.p_horizon, o.p_on, pen[0], pen[1])
-        row[2 * n + F_SCALE] = _limited_solve(
-            J, sw, b, lam2, o.rcond, blocked, G, Qm, sig2, qd, pen, null, q, qd_max, qlim, dt
+        row[2 * n + opt.F_SCALE] = _limited_solve(
+            J, sw, b, lam2, o.rcond, ws, pen, null, q, qd_max, qlim, dt
         )
         if not advance(row, q, qd, dt):
-            return k + 1, NON_FINITE
-    return K, OVERRUN
+            return k + 1, opt.NON_FINITE
+    return K, opt.OVERRUN

@@ -1,14 +1,30 @@
-"""The tracking kernels' options as one numba record, and the layout of their output.
+"""The control kernels' options and guard state as numba records, and the tracking row.
 
-`TRACK_OPTIONS` is a numpy structured dtype; `track_options(...)` returns one record
-of it, which the kernels read by field name (``o.gain``), so adding an option is one
-field here and one keyword of `track_options`, never a slot number. Status codes and
-the figure columns of a tracking row (`F_*`) are defined here too, for the kernels and
-`dharm.motion.tracking` alike.
+A record is a numpy structured dtype that the kernels read by field name (``o.gain``),
+so adding an option is one field here and one keyword of its maker, never a slot
+number:
 
-Units: gain [1/s]; damping λ [m] (mixed units of the Jacobian); sigma_damping [m/rad];
-rcond [-]; tol_pos [m]; tol_rot [rad]; null_gain [rad²/s]; null_alpha, null_beta,
-p_on, null_share [-]; p_penalty λ_P [m²/s²]; p_horizon τ [s].
+- `TRACK_OPTIONS` (`track_options`): the tracking loops' options, one record per run.
+  Units: gain [1/s]; damping λ [m] (mixed units of the Jacobian); sigma_damping [m/rad];
+  rcond [-]; tol_pos [m]; tol_rot [rad]; null_gain [rad²/s]; null_alpha, null_beta, p_on,
+  null_share [-]; p_penalty λ_P [m²/s²]; p_horizon τ [s].
+- `GUARD_OPTIONS` (`guard_options`): the guard cycle's options. Units: latency [s];
+  damping_min, damping λ [m]; sigma_damping [m/rad]; rcond [-]; p_band, s_factor [-]
+  (the hysteresis); freeze_pair: in critical, freeze the later joint of the aligned
+  watched pair (else the joints of the cycle's freeze mask); sw (6,): square roots of the
+  task weights [-]; th (6,): the thresholds record of the state rule
+  (`dharm.singularity.Thresholds.as_array`, layout `dharm.kernels.measures.TH_*`).
+- `GUARD_STATE` (`guard_state`): what a guard carries from cycle to cycle and what its
+  last cycle found: state code and consecutive critical cycles; frozen (`FROZEN_NONE`,
+  `FROZEN_MASK`: the freeze mask's joints, or the 0-based joint frozen); pair (the row
+  of the worst watched pair, -1 for none); the figures at the predicted configuration;
+  the damping λ used [m] and the uniform speed scale applied [-].
+
+The guard's records travel as one-element arrays (``o[0]`` in the kernel): numba types
+an array argument on its fast path, a lone record scalar costs microseconds per call.
+
+`ROW_FIGURES` names the figure columns of a tracking row after [q | q̇] (`F_*` are
+their indices); status codes of the tracking loops are here too.
 """
 
 from __future__ import annotations
@@ -17,6 +33,8 @@ import numpy as np
 
 __all__ = [
     "COMPLETED",
+    "FROZEN_MASK",
+    "FROZEN_NONE",
     "F_COND",
     "F_DAMPING",
     "F_P",
@@ -24,39 +42,74 @@ __all__ = [
     "F_ROT",
     "F_SCALE",
     "F_SIGMA",
+    "GUARD_OPTIONS",
+    "GUARD_STATE",
     "NON_FINITE",
     "OVERRUN",
+    "ROW_FIGURES",
     "TRACK_FIGURES",
     "TRACK_OPTIONS",
+    "guard_options",
+    "guard_state",
     "track_options",
 ]
 
+
+def _floats(names: str, *extra) -> np.dtype:
+    # An aligned record of float64 fields, then any extra (name, type[, shape]) fields.
+    return np.dtype([(name, np.float64) for name in names.split()] + list(extra), align=True)
+
+
 #: Fields of the tracking kernels' options record (see the module docstring for units).
-TRACK_OPTIONS = np.dtype(
-    [
-        ("gain", np.float64),
-        ("damping", np.float64),
-        ("sigma_damping", np.float64),
-        ("rcond", np.float64),
-        ("tol_pos", np.float64),
-        ("tol_rot", np.float64),
-        ("null_gain", np.float64),
-        ("null_alpha", np.float64),
-        ("null_beta", np.float64),
-        ("p_on", np.float64),
-        ("null_share", np.float64),
-        ("p_penalty", np.float64),
-        ("p_horizon", np.float64),
-    ],
+TRACK_OPTIONS = _floats(
+    "gain damping sigma_damping rcond tol_pos tol_rot null_gain null_alpha null_beta p_on "
+    "null_share p_penalty p_horizon"
+)
+#: Fields of the guard cycle's options record.
+GUARD_OPTIONS = _floats(
+    "latency damping_min damping sigma_damping rcond p_band s_factor",
+    ("freeze_pair", np.bool_),
+    ("sw", np.float64, (6,)),
+    ("th", np.float64, (6,)),
+)
+#: Fields of the guard's state record.
+GUARD_STATE = np.dtype(
+    [(name, np.int64) for name in ("state", "critical", "frozen", "pair")]
+    + [
+        (name, np.float64)
+        for name in (
+            "sigma_min",
+            "condition",
+            "manipulability",
+            "parallel_index",
+            "damping",
+            "speed_scale",
+        )
+    ],  # fmt: skip
     align=True,
 )
+#: `GUARD_STATE.frozen` codes besides a joint index: nothing frozen; the freeze mask's joints.
+FROZEN_NONE, FROZEN_MASK = -1, -2
 
 #: Status codes returned by the tracking kernels.
 COMPLETED, OVERRUN, NON_FINITE = 0, 1, 2
-#: Columns of a tracking row's figures, after [q | q̇]: position and rotation error,
-#: σ_min, condition, P, the damping λ used and the uniform speed scale applied.
-F_POS, F_ROT, F_SIGMA, F_COND, F_P, F_DAMPING, F_SCALE = range(7)
-TRACK_FIGURES = 7
+#: The figure columns of a tracking row after [q | q̇], named as `Trajectory` fields:
+#: position and rotation error, σ_min, condition, P, the damping λ used and the uniform
+#: speed scale applied.
+ROW_FIGURES = (
+    "pos_error", "rot_error", "sigma_min", "condition", "parallel_index", "damping",
+    "speed_scale",
+)  # fmt: skip
+F_POS, F_ROT, F_SIGMA, F_COND, F_P, F_DAMPING, F_SCALE = range(len(ROW_FIGURES))
+TRACK_FIGURES = len(ROW_FIGURES)
+
+
+def _record(dtype: np.dtype, values: dict) -> np.ndarray:
+    # A one-element array of `dtype` holding values[name] for every field of dtype.
+    rec = np.zeros(1, dtype=dtype)
+    for name in dtype.names:
+        rec[0][name] = values[name]
+    return rec
 
 
 def track_options(
@@ -76,21 +129,28 @@ def track_options(
     p_horizon: float = 0.0,
 ) -> np.void:
     """Return one `TRACK_OPTIONS` record holding these values (already validated)."""
-    rec = np.zeros(1, dtype=TRACK_OPTIONS)[0]
-    for name, value in (
-        ("gain", gain),
-        ("damping", damping),
-        ("sigma_damping", sigma_damping),
-        ("rcond", rcond),
-        ("tol_pos", tol_pos),
-        ("tol_rot", tol_rot),
-        ("null_gain", null_gain),
-        ("null_alpha", null_alpha),
-        ("null_beta", null_beta),
-        ("p_on", p_on),
-        ("null_share", null_share),
-        ("p_penalty", p_penalty),
-        ("p_horizon", p_horizon),
-    ):
-        rec[name] = value
-    return rec
+    return _record(TRACK_OPTIONS, locals())[0]
+
+
+def guard_options(
+    *,
+    latency: float,
+    damping_min: float,
+    damping: float,
+    sigma_damping: float,
+    rcond: float,
+    p_band: float,
+    s_factor: float,
+    freeze_pair: bool,
+    sw: np.ndarray,
+    th: np.ndarray,
+) -> np.ndarray:
+    """Return a one-element `GUARD_OPTIONS` array holding these values (already validated)."""
+    return _record(GUARD_OPTIONS, locals())
+
+
+def guard_state() -> np.ndarray:
+    """Return a fresh one-element `GUARD_STATE` array: normal, nothing frozen, no figures."""
+    s = np.zeros(1, dtype=GUARD_STATE)
+    s[0]["frozen"], s[0]["pair"], s[0]["speed_scale"] = FROZEN_NONE, -1, 1.0
+    return s

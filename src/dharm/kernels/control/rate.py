@@ -17,8 +17,9 @@ position limit (tracking) or frozen by the guard gets q̇ = 0 and the others sol
 task alone. On a redundant arm (n > 6) the self-motion of `dharm.kernels.nullspace`
 is added, projected onto the null space of the joints left free. The P-penalty is
 solved by the normal equations (`_penalised_solve`). `_limited_solve` enforces the
-joint speed and position limits; `_figures` gives σ_min, condition, manipulability
-and P from the cycle's one Jacobian.
+joint speed and position limits: it is the one solve step of the guard cycle and the
+guarded tracking loop, which make its scratch with `scratch`, `no_penalty` and
+`self_motion` (so both share one compiled copy).
 
 Units: Jacobian linear rows [m/rad], angular rows [rad/rad]; λ and σ in the same mixed
 units; q̇ [rad/s, m/s]; dt [s].
@@ -31,7 +32,6 @@ import numpy as np
 from dharm.kernels import nullspace as ns
 from dharm.kernels._jit import njit
 from dharm.kernels.linalg import cholesky_solve, damped_solve, jacobi
-from dharm.kernels.measures import figures
 
 
 @njit(cache=True)
@@ -166,13 +166,53 @@ def _penalised_solve(J, sw, b, lam2, blocked, pen, qd):
 
 
 @njit(cache=True)
-def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null):
-    """One weighted (damped) solve with blocked columns, plus the self-motion.
+def scratch(n, cholesky):
+    """Return the solve's scratch for n joints: (blocked (n,) bool, G, Q, sig2, qd (n,)).
 
-    G empty (0 rows): the Cholesky route (λ² > 0 required); pen[0] not empty: the
-    P-penalised normal equations (`_penalised_solve`); else the SVD route. null: (gradient (n,) or empty, budget (n,), gain (1,),
-    scratch z (n,), M (6, 6), qd_max (n,)): the self-motion `nullspace.descend` adds.
+    cholesky: G empty (0, 0) and Q (6, 6), the Cholesky route (λ² > 0 required); else G
+    (min(6, n), max(6, n)), Q (p, p) and sig2 (p,) for the SVD. qd receives q̇; blocked
+    starts all False (the caller marks frozen joints).
     """
+    p = min(6, n)
+    if cholesky:
+        G, Q, sig2 = np.empty((0, 0)), np.empty((6, 6)), np.empty(0)
+    else:
+        G, Q, sig2 = np.empty((p, max(6, n))), np.empty((p, p)), np.empty(p)
+    return np.zeros(n, dtype=np.bool_), G, Q, sig2, np.zeros(n)
+
+
+@njit(cache=True)
+def no_penalty():
+    """Return the P-penalty argument of a solve without it: (empty g, coefficients (2,))."""
+    return np.zeros(0), np.zeros(2)
+
+
+@njit(cache=True)
+def self_motion(qd_max, size, share, gain):
+    """Return the self-motion argument of a solve: (gradient (size,), budget, gain, z, M).
+
+    size n: the caller writes the gradient of `dharm.kernels.nullspace` into it each
+    cycle; 0: no self-motion. budget (n,) = share·qd_max [rad/s, m/s]; gain (1,) [rad²/s];
+    z (n,) and M (6, 6) are scratch.
+    """
+    n = qd_max.shape[0]
+    budget = np.empty(n)
+    for i in range(n):
+        budget[i] = share * qd_max[i]
+    g = np.empty(1)
+    g[0] = gain
+    return np.zeros(size), budget, g, np.empty(n), np.empty((6, 6))
+
+
+@njit(cache=True)
+def _solve(J, sw, b, lam2, rcond, ws, pen, null, qd_max):
+    """One weighted (damped) solve with blocked columns, plus the self-motion, into ws's qd.
+
+    ws: `scratch` (G empty: the Cholesky route); pen[0] not empty: the P-penalised
+    normal equations (`_penalised_solve`); else the SVD route. null: `self_motion`,
+    added by `nullspace.descend` when its gradient is not empty.
+    """
+    blocked, G, Q, sig2, qd = ws
     if G.shape[0] == 0:
         _cholesky_solve(J, sw, b, lam2, blocked, qd, Q)
         return
@@ -180,7 +220,7 @@ def _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null):
         _penalised_solve(J, sw, b, lam2, blocked, pen, qd)
         return
     svd_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd)
-    grad, budget, gain, z, M, qd_max = null
+    grad, budget, gain, z, M = null
     if grad.shape[0] > 0:
         ns.descend(J, blocked, grad, budget, gain[0], z, M)
         # The task keeps priority: the self-motion is shortened so that task + self-motion
@@ -206,17 +246,19 @@ def _room(qd, z, qd_max):
 
 
 @njit(cache=True)
-def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null, q, qd_max, qlim, dt):
-    """Solve, then enforce the limits; return the uniform speed scale applied (≤ 1).
+def _limited_solve(J, sw, b, lam2, rcond, ws, pen, null, q, qd_max, qlim, dt):
+    """Solve into ws's qd, then enforce the limits; return the uniform speed scale (≤ 1).
 
-    A joint at a position limit that the solution would push further is blocked and the
-    task re-solved by the others; a joint that would cross a limit within dt has its step
-    cut to land on it. Then q̇ is scaled uniformly so that max |q̇_i|/q̇max_i ≤ 1.
+    A joint at a position limit that the solution would push further is blocked (in
+    ws's blocked) and the task re-solved by the others; a joint that would cross a limit
+    within dt has its step cut to land on it. Then q̇ is scaled uniformly so that
+    max |q̇_i|/q̇max_i ≤ 1.
     """
+    blocked, qd = ws[0], ws[4]
     n = q.shape[0]
     scale = 1.0
     for _attempt in range(n + 1):
-        _solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null)
+        _solve(J, sw, b, lam2, rcond, ws, pen, null, qd_max)
         r = _speed_ratio(qd, qd_max)
         scale = 1.0
         if r > 1.0:
@@ -246,9 +288,3 @@ def _limited_solve(J, sw, b, lam2, rcond, blocked, G, Q, sig2, qd, pen, null, q,
         elif qd[c] < 0.0 and nxt < qlim[c, 0]:
             qd[c] = min(0.0, (qlim[c, 0] - q[c]) / dt)
     return scale
-
-
-@njit(cache=True)
-def _figures(J, types, pairs, out):
-    """Write [σ_min, σ_max, condition, manipulability, P] of J (6, n) into out (5,)."""
-    figures(J, types, pairs, out)

@@ -5,6 +5,8 @@ uses: `track_plain` here (the pseudo-inverse and fixed damped least squares: one
 solve per cycle, limits recorded, not enforced) and
 `dharm.kernels.control.guarded.track_guarded`. Both share the cycle's pieces below:
 
+- `start`: the loop's per-cycle arrays (`rate.scratch` holds the solve's), and
+  `begin`: a cycle's start (observe, stop or command) for both loops;
 - `observe`: one Jacobian per cycle, from which the pose error e = [p* − p; log(R* Rᵀ)]
   against pose min(k, N − 1) and the figures (σ_min, condition, P) of the row come;
 - `finished`: the path is over and the errors are within tol_pos [m] and tol_rot [rad];
@@ -21,22 +23,31 @@ import numpy as np
 
 from dharm.kernels._jit import njit
 from dharm.kernels.chain import finite
-from dharm.kernels.control.options import (
-    COMPLETED,
-    F_COND,
-    F_DAMPING,
-    F_P,
-    F_POS,
-    F_ROT,
-    F_SCALE,
-    F_SIGMA,
-    NON_FINITE,
-    OVERRUN,
-)
-from dharm.kernels.control.rate import _figures, svd_solve
+from dharm.kernels.control import options as opt
+from dharm.kernels.control.rate import scratch, svd_solve
 from dharm.kernels.ik import _pose_jacobian, pose_residual
+from dharm.kernels.measures import figures
 
-__all__ = ["advance", "command", "finished", "observe", "track_plain"]
+__all__ = ["GO", "advance", "begin", "command", "finished", "observe", "start", "track_plain"]
+
+#: `begin`'s answer when the cycle goes on to its solve (otherwise a status code).
+GO = -1
+
+
+@njit(cache=True)
+def start(q0):
+    """Return a loop's per-cycle arrays: (q (a copy of q0), A (3, 4), J (6, n), e, b, figs).
+
+    e (6,) the pose error, b (6,) the weighted command, figs (5,) the figures (`observe`).
+    """
+    return (
+        q0.copy(),
+        np.empty((3, 4)),
+        np.empty((6, q0.shape[0])),
+        np.empty(6),
+        np.empty(6),
+        np.empty(5),
+    )
 
 
 @njit(cache=True)
@@ -57,22 +68,42 @@ def observe(F, types, pairs, pose, q, A, J, e, figs, row):
         return False
     _pose_jacobian(F, types, q, A, J)
     pe, re = pose_residual(pose, A, e)
-    _figures(J, types, pairs, figs)
+    figures(J, types, pairs, figs)
     f = 2 * n
-    row[f + F_POS] = pe
-    row[f + F_ROT] = re
-    row[f + F_SIGMA] = figs[0]
-    row[f + F_COND] = figs[2]
-    row[f + F_P] = figs[4]
-    row[f + F_DAMPING] = 0.0
-    row[f + F_SCALE] = 1.0
+    row[f + opt.F_POS] = pe
+    row[f + opt.F_ROT] = re
+    row[f + opt.F_SIGMA] = figs[0]
+    row[f + opt.F_COND] = figs[2]
+    row[f + opt.F_P] = figs[4]
+    row[f + opt.F_DAMPING] = 0.0
+    row[f + opt.F_SCALE] = 1.0
     return np.isfinite(pe) and np.isfinite(re)
+
+
+@njit(cache=True)
+def begin(F, types, pairs, poses, twists, k, K, cyc, row, o, sw):
+    """Start cycle k of K: `observe` row k, then return GO with the command in b, or the
+    status that ends the loop there (NON_FINITE, COMPLETED, or OVERRUN on the last row).
+
+    cyc: `start`'s arrays; o: the `TRACK_OPTIONS` record; sw (6,) the weights' roots.
+    """
+    q, A, J, e, b, figs = cyc
+    n = q.shape[0]
+    N = poses.shape[0]
+    if not observe(F, types, pairs, poses[min(k, N - 1)], q, A, J, e, figs, row):
+        return opt.NON_FINITE
+    if finished(row, n, k, N, o.tol_pos, o.tol_rot):
+        return opt.COMPLETED
+    if k == K - 1:
+        return opt.OVERRUN
+    command(twists, k, o.gain, e, sw, b)
+    return GO
 
 
 @njit(cache=True)
 def finished(row, n, k, N, tol_pos, tol_rot):
     """Return True once the path is over (k ≥ N − 1) and the row's errors are within tol."""
-    return k >= N - 1 and row[2 * n + F_POS] <= tol_pos and row[2 * n + F_ROT] <= tol_rot
+    return k >= N - 1 and row[2 * n + opt.F_POS] <= tol_pos and row[2 * n + opt.F_ROT] <= tol_rot
 
 
 @njit(cache=True)
@@ -106,34 +137,20 @@ def track_plain(F, types, pairs, poses, twists, dt, q0, o, out):
     limits are not enforced. Rows as in the module docstring; status COMPLETED,
     OVERRUN (out's rows ran out) or NON_FINITE.
     """
-    N = poses.shape[0]
     n = q0.shape[0]
-    p = min(6, n)
     K = out.shape[0]
-    q = q0.copy()
-    A = np.empty((3, 4))
-    J = np.empty((6, n))
-    G = np.empty((p, max(6, n)))
-    Qm = np.empty((p, p))
-    sig2 = np.empty(p)
-    e = np.empty(6)
-    b = np.empty(6)
-    figs = np.empty(5)
-    qd = np.zeros(n)
+    cyc = start(q0)
+    q, J, b = cyc[0], cyc[2], cyc[4]
+    blocked, G, Qm, sig2, qd = scratch(n, False)
     sw = np.ones(6)
-    blocked = np.zeros(n, dtype=np.bool_)
     lam2 = o.damping * o.damping
     for k in range(K):
         row = out[k]
-        if not observe(F, types, pairs, poses[min(k, N - 1)], q, A, J, e, figs, row):
-            return k + 1, NON_FINITE
-        if finished(row, n, k, N, o.tol_pos, o.tol_rot):
-            return k + 1, COMPLETED
-        if k == K - 1:
-            break
-        command(twists, k, o.gain, e, sw, b)
-        row[2 * n + F_DAMPING] = o.damping
+        end = begin(F, types, pairs, poses, twists, k, K, cyc, row, o, sw)
+        if end != GO:
+            return k + 1, end
+        row[2 * n + opt.F_DAMPING] = o.damping
         svd_solve(J, sw, b, lam2, o.rcond, blocked, G, Qm, sig2, qd)
         if not advance(row, q, qd, dt):
-            return k + 1, NON_FINITE
-    return K, OVERRUN
+            return k + 1, opt.NON_FINITE
+    return K, opt.OVERRUN

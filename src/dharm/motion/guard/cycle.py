@@ -7,79 +7,64 @@ module checks the inputs, keeps the state between cycles and builds the `GuardSt
 
 from __future__ import annotations
 
+import inspect
 import math
-from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import MISSING, fields, replace
 
 import numpy as np
 
 from dharm.errors import InputError, ShapeError
-from dharm.motion.guard.options import (
-    DAMPING_MIN,
-    GAIN_SCALE,
-    HYSTERESIS,
-    STEP_BACK_AFTER,
-    GuardOptions,
-)
+from dharm.motion.guard.options import GuardOptions
 from dharm.motion.guard.recovery import Recovery
 from dharm.motion.guard.result import STATES, GuardStep
-from dharm.motion.guard.step_back import AUTO, STEP_BACK, StepBack, plan_step_back
+from dharm.motion.guard.step_back import StepBack, plan_step_back
 from dharm.motion.path import check_positive
-from dharm.motion.tracking import DAMPING, TASK_WEIGHTS
 from dharm.se3 import as_real_array, check_finite
-from dharm.singularity.thresholds import CRITICAL, WARNING, State, Thresholds
+from dharm.singularity.thresholds import CRITICAL, WARNING, State
 
 __all__ = ["Guard"]
+
+
+class _Option:
+    # A `Guard` attribute that reads the `GuardOptions` field of its name (one source of
+    # truth: the options); `writable` ones set it through `dataclasses.replace`, which
+    # checks the new value as the options were checked.
+    def __init__(self, doc: str, *, writable: bool = False):
+        self.__doc__ = doc
+        self.writable = writable
+
+    def __set_name__(self, owner, name: str) -> None:
+        self.name = name
+
+    def __get__(self, guard, owner=None):
+        return self if guard is None else getattr(guard._options, self.name)
+
+    def __set__(self, guard, value) -> None:
+        if not self.writable:
+            raise AttributeError(f"Guard.{self.name} is read-only (make a new Guard)")
+        guard._options = replace(guard._options, **{self.name: value})
 
 
 class Guard:
     """The real-time singularity guard for one robot (see `dharm.motion.guard`).
 
-    The keyword-only options are those of `GuardOptions` (documented there), checked
-    once; `Guard.from_options(robot, options)` takes a ready `GuardOptions`.
+    ``Guard(robot, **options)``: the keyword-only options are the fields of
+    `GuardOptions` (documented there; the signature is theirs), checked once;
+    `Guard.from_options(robot, options)` takes a ready `GuardOptions`.
 
     Raises:
-        InputError: an option out of range or naming an unknown joint.
+        InputError: an unknown option, an option out of range or naming an unknown joint.
     """
 
-    def __init__(
-        self,
-        robot,
-        *,
-        thresholds: Thresholds | None = None,
-        latency: float = 0.0,
-        freeze=None,
-        gain_scale: float = GAIN_SCALE,
-        step_back: tuple[float, float] = STEP_BACK,
-        step_back_after: int = STEP_BACK_AFTER,
-        recovery: str = "freeze",
-        elbow=AUTO,
-        on_cycle: Callable[[GuardStep], object] | None = None,
-        hysteresis: tuple[float, float] = HYSTERESIS,
-        task_weights=TASK_WEIGHTS,
-        damping: float = DAMPING,
-        damping_min: float = DAMPING_MIN,
-        sigma_damping: float | None = None,
-        joints=None,
-    ):
-        options = GuardOptions(
-            thresholds=thresholds,
-            latency=latency,
-            freeze=freeze,
-            gain_scale=gain_scale,
-            step_back=step_back,
-            step_back_after=step_back_after,
-            recovery=recovery,
-            elbow=elbow,
-            on_cycle=on_cycle,
-            hysteresis=hysteresis,
-            task_weights=task_weights,
-            damping=damping,
-            damping_min=damping_min,
-            sigma_damping=sigma_damping,
-            joints=joints,
-        )
-        self._setup(robot, options)
+    def __init__(self, robot, **options):
+        try:
+            checked = GuardOptions(**options)
+        except TypeError:
+            unknown = sorted(set(options) - set(GuardOptions.names()))
+            raise InputError(
+                f"Guard: unknown option(s) {unknown}; expected options {list(GuardOptions.names())}"
+            ) from None
+        self._setup(robot, checked)
 
     @classmethod
     def from_options(cls, robot, options: GuardOptions) -> Guard:
@@ -92,23 +77,18 @@ class Guard:
 
     def _setup(self, robot, options: GuardOptions) -> None:
         from dharm.kernels.control import guard as kernel
+        from dharm.kernels.control.options import guard_state
 
-        r = options.resolve(robot)
-        n = robot.n
         self._robot = robot
         self._options = options
-        self._resolved = r
+        self._resolved = options.resolve(robot)
         self._k = kernel
         self.on_cycle = options.on_cycle
         self._recovery = Recovery() if options.recovery == "step_back" else None
-        self._io = np.zeros(2, dtype=np.int64)  # [state, critical cycles]
-        self._qd = np.zeros(n)
-        self._frozen = np.zeros(n, dtype=np.bool_)
-        self._out = np.zeros(kernel.GUARD_FIGURES)
-        self._prev = np.zeros(n)  # the command the latency prediction starts from
-        ones = np.ones(n)
-        ones.flags.writeable = False
-        self._masks = {bytes(n): ((), ones)}
+        self._s = guard_state()  # the state carried between cycles, and the last findings
+        self._qd = np.zeros(robot.n)
+        self._prev = np.zeros(robot.n)  # the command the latency prediction starts from
+        self._masks: dict = {}  # GUARD_STATE.frozen code -> (frozen names, gain factors)
 
     # ------------------------------------------------------------------ settings
     @property
@@ -121,25 +101,13 @@ class Guard:
         """The guard's `GuardOptions`."""
         return self._options
 
-    @property
-    def thresholds(self) -> Thresholds:
-        """The `Thresholds` the states are classified with."""
-        return self._options.thresholds
-
-    @property
-    def latency(self) -> float:
-        """The bus delay the configuration is predicted over [s]."""
-        return self._options.latency
-
-    @property
-    def gain_scale(self) -> float:
-        """The gain factor given to frozen joints in critical [-]."""
-        return self._options.gain_scale
-
-    @property
-    def recovery(self) -> str:
-        """What the guard does in critical: "freeze" or "step_back" (at once)."""
-        return self._options.recovery
+    thresholds = _Option("The `Thresholds` the states are classified with.")
+    latency = _Option("The bus delay the configuration is predicted over [s].")
+    gain_scale = _Option("The gain factor given to frozen joints in critical [-].")
+    recovery = _Option('What the guard does in critical: "freeze" or "step_back" (at once).')
+    step_back_after = _Option(
+        "Critical cycles before a step-back is recommended (settable).", writable=True
+    )
 
     @property
     def elbow(self) -> int | None:
@@ -164,29 +132,22 @@ class Guard:
     def step_back_angle(self, value: float) -> None:
         self._options = replace(self._options, step_back=(self.step_back_distance, value))
 
-    @property
-    def step_back_after(self) -> int:
-        """Critical cycles before a step-back is recommended."""
-        return self._options.step_back_after
-
-    @step_back_after.setter
-    def step_back_after(self, value: int) -> None:
-        self._options = replace(self._options, step_back_after=value)
-
     # ------------------------------------------------------------------ state
     @property
     def state(self) -> State:
         """The current `State`: NORMAL, WARNING or CRITICAL (equal to its label)."""
-        return STATES[int(self._io[0])]
+        return STATES[int(self._s[0]["state"])]
 
     @property
     def critical_cycles(self) -> int:
         """Consecutive cycles spent critical so far (0 when not critical)."""
-        return int(self._io[1])
+        return int(self._s[0]["critical"])
 
     def reset(self) -> None:
         """Forget the state, the critical count and the previous command (a fresh start)."""
-        self._io[:] = 0
+        from dharm.kernels.control.options import guard_state
+
+        self._s[:] = guard_state()
         self._prev[:] = 0.0
         if self._recovery is not None:
             self._recovery.reset()
@@ -219,51 +180,50 @@ class Guard:
             dt = check_positive(dt, name="dt", unit="s")
         k, r = self._k, self._resolved
         status = k.guard_step(
-            robot.F, robot.joint_codes, r.pairs, q, prev, v, float(dt), r.params,
-            r.sqrt_weights, robot.qd_max, robot.qlim, r.freeze,
-            self._io, self._qd, self._frozen, self._out,
+            robot.F, robot.joint_codes, r.pairs, q, prev, v, float(dt), r.record,
+            robot.qd_max, robot.qlim, r.freeze, self._s, self._qd,
         )  # fmt: skip
         if status != k.OK:
             _refuse(status == k.OVERFLOW, (("q", q), ("v_desired", v), ("qd", prev)), qd)
-        state = int(self._io[0])
+        state, critical, frozen, _pair, sigma, cond, manip, P, damping, scale = self._s.item()
         target = None
         if self._recovery is not None:
-            target, scale = self._recovery.command(
-                self.step_back, q, state, float(dt), robot.qd_max, self._qd, self._frozen
+            target, moving = self._recovery.command(
+                self.step_back, q, state, float(dt), robot.qd_max, self._qd
             )
             if target is not None:
-                self._out[k.O_SCALE] = scale
-        out = self._out.tolist()
+                scale, frozen = moving, k.FROZEN_NONE
         self._prev[:] = self._qd
         qd_out = self._qd.copy()
         qd_out.flags.writeable = False
-        entry = self._masks.get(self._frozen.tobytes())
-        if entry is None:
-            entry = self._mask_entry(self._frozen.tobytes())
+        names, gains = self._masks.get(frozen) or self._mask_entry(frozen)
         if target is not None:
             action = "step_back"
         elif state == CRITICAL:
-            if self._io[1] > self._options.step_back_after:
+            if critical > self._options.step_back_after:
                 action = "step_back"
             else:
-                action = "freeze" if entry[0] else "damp"
+                action = "freeze" if names else "damp"
         else:
             action = "damp" if state == WARNING else "none"
         result = GuardStep(
-            qd_out, STATES[state], out[k.O_SIGMA], out[k.O_COND], out[k.O_MANIP], out[k.O_P],
-            entry[1], entry[0], action, out[k.O_DAMPING], out[k.O_SCALE], target,
+            qd_out, STATES[state], sigma, cond, manip, P, gains, names, action, damping, scale,
+            target,
         )  # fmt: skip
         if self.on_cycle is not None:
             self.on_cycle(result)
         return result
 
-    def _mask_entry(self, key: bytes):
-        # Names and gain factors of one frozen mask, made once and shared by the steps.
-        mask = np.frombuffer(key, dtype=np.bool_)
+    def _mask_entry(self, frozen: int):
+        # Names and gain factors of one `GUARD_STATE.frozen` code, made once and shared.
+        if frozen == self._k.FROZEN_MASK:
+            mask = self._resolved.freeze
+        else:
+            mask = np.arange(self._robot.n) == frozen  # FROZEN_NONE matches no joint
         names = tuple(name for name, f in zip(self._robot.joint_names, mask, strict=True) if f)
         gains = np.where(mask, self.gain_scale, 1.0)
         gains.flags.writeable = False
-        self._masks[key] = (names, gains)
+        self._masks[frozen] = (names, gains)
         return names, gains
 
     # ------------------------------------------------------------------ step back
@@ -298,6 +258,20 @@ class Guard:
             angle=self.step_back_angle,
             elbow=self.elbow,
         )
+
+
+def _signature() -> inspect.Signature:
+    # Guard(robot, **options)'s signature: the fields of GuardOptions, keyword-only, so
+    # help() and inspect show the real options while the dataclass stays their one home.
+    P = inspect.Parameter
+    params = [P("self", P.POSITIONAL_OR_KEYWORD), P("robot", P.POSITIONAL_OR_KEYWORD)]
+    for f in fields(GuardOptions):
+        default = f.default_factory() if f.default is MISSING else f.default
+        params.append(P(f.name, P.KEYWORD_ONLY, default=default, annotation=f.type))
+    return inspect.Signature(params)
+
+
+Guard.__init__.__signature__ = _signature()
 
 
 def _refuse(overflow: bool, named, qd_given) -> None:

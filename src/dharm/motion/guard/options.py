@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -152,32 +152,39 @@ class GuardOptions:
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
+    @classmethod
+    def names(cls) -> tuple[str, ...]:
+        """Return the option names, in order (the keywords of `dharm.Guard`)."""
+        return tuple(f.name for f in fields(cls))
+
     def resolve(self, robot) -> Resolved:
         """Return the options looked up on `robot`: joint indices and the kernel's numbers.
 
         Raises InputError naming an unknown joint (`freeze`, `elbow`, `joints`).
         """
-        from dharm.kernels.control import guard as k
+        from dharm.kernels.control.options import guard_options
 
-        n = robot.n
-        freeze = np.zeros(n, dtype=np.bool_)
+        freeze = np.zeros(robot.n, dtype=np.bool_)
         for name in self.freeze or ():
             freeze[robot.joint_index(name)] = True
-        p = np.zeros(k.GUARD_PARAMS)
-        p[k.G_LATENCY] = self.latency
-        p[k.G_LAMBDA_MIN] = self.damping_min
-        p[k.G_LAMBDA_MAX] = self.damping
-        p[k.G_SIGMA_DAMPING] = self.sigma_damping
-        p[k.G_THRESHOLDS : k.G_THRESHOLDS + k.THRESHOLDS] = self.thresholds.as_array()
-        p[k.G_P_BAND], p[k.G_S_FACTOR] = self.hysteresis
-        p[k.G_RCOND] = RCOND
-        p[k.G_DEFAULT_FREEZE] = 1.0 if self.freeze is None else 0.0
+        band, factor = self.hysteresis
+        record = guard_options(
+            latency=self.latency,
+            damping_min=self.damping_min,
+            damping=self.damping,
+            sigma_damping=self.sigma_damping,
+            rcond=RCOND,
+            p_band=band,
+            s_factor=factor,
+            freeze_pair=self.freeze is None,
+            sw=np.sqrt(np.array(self.task_weights)),
+            th=self.thresholds.as_array(),
+        )
         return Resolved(
             pairs=watched_pairs(robot, self.joints),
             freeze=freeze,
             elbow=elbow_index(robot, self.elbow),
-            params=p,
-            sqrt_weights=np.sqrt(np.array(self.task_weights)),
+            record=record,
         )
 
 
@@ -187,15 +194,15 @@ class Resolved:
 
     pairs (m, 2) int64 watched joint pairs; freeze (n,) bool joints frozen in critical
     (when `GuardOptions.freeze` names them); elbow: 0-based index bent by a step-back or
-    None; params: the compiled cycle's numbers (`dharm.kernels.control.guard`);
-    sqrt_weights (6,): square roots of the task weights.
+    None; record: the compiled cycle's options, a one-element `GUARD_OPTIONS` array
+    (`dharm.kernels.control.options`: the damping, hysteresis, task weights and the
+    thresholds record of `Thresholds.as_array`).
     """
 
     pairs: np.ndarray
     freeze: np.ndarray
     elbow: int | None
-    params: np.ndarray
-    sqrt_weights: np.ndarray
+    record: np.ndarray
 
 
 def _pair(value, name: str, what: str) -> tuple[float, float]:

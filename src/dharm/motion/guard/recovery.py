@@ -36,11 +36,12 @@ class Recovery:
         self.target = None
         self.stepped = False
 
-    def command(self, plan, q, state: int, dt: float, qd_max, qd, frozen):
+    def command(self, plan, q, state: int, dt: float, qd_max, qd):
         """Overwrite qd (n,) with the move towards the target; return (target, speed scale).
 
         `plan(q)` returns the joint target when a new step-back is due. Returns
-        (None, None) and leaves qd alone when no step-back is in progress.
+        (None, None) and leaves qd alone when no step-back is in progress; while one is,
+        no joint is frozen (the caller reports none).
         """
         if state != CRITICAL and self.target is None:
             self.stepped = False
@@ -60,5 +61,4 @@ class Recovery:
         if ratio > STEP_BACK_SPEED:
             cmd *= STEP_BACK_SPEED / ratio
         qd[:] = cmd
-        frozen[:] = False
         return target, (min(1.0, STEP_BACK_SPEED / ratio) if ratio > 0 else 1.0)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -50,6 +50,15 @@ class GuardStep:
     damping: float
     speed_scale: float
     target: np.ndarray | None = None
+
+    def to_dict(self) -> dict:
+        """Return the step as plain JSON-ready values; the state as its label ("critical").
+
+        (`json.dumps(step.state)` alone writes the code, 2: a `State` is an int.)
+        """
+        from dharm.io.jsontext import json_safe
+
+        return json_safe({f.name: getattr(self, f.name) for f in fields(self)})
 
 
 class PrintLogger:
