@@ -79,7 +79,6 @@ def test_one_jacobian_per_guard_cycle_and_the_same_result(ur5, monkeypatch):
         calls.append(1)
         return real(*args)
 
-    monkeypatch.setattr(kernel, "_jacobian_into", counted)
     r = GuardOptions().resolve(ur5)
     v = np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
     compiled, python = guard_state(), _as_records(guard_state())
@@ -90,7 +89,10 @@ def test_one_jacobian_per_guard_cycle_and_the_same_result(ur5, monkeypatch):
         args = (ur5.F, ur5.joint_codes, r.pairs, q, np.zeros(6), v, DT)
         limits = (ur5.qd_max, ur5.qlim, r.freeze)
         assert kernel.guard_step(*args, r.record, *limits, compiled, qd_c) == kernel.OK
-        ok = kernel.guard_step.py_func(*args, _as_records(r.record), *limits, python, qd_p)
+        # Patched only around the Python source's run (a compile must not see it).
+        with monkeypatch.context() as m:
+            m.setattr(kernel, "_jacobian_into", counted)
+            ok = kernel.guard_step.py_func(*args, _as_records(r.record), *limits, python, qd_p)
         assert ok == kernel.OK and len(calls) == k + 1
         np.testing.assert_array_equal(qd_p, qd_c)
         assert compiled.tolist() == python.tolist()
@@ -105,10 +107,6 @@ def test_one_jacobian_per_tracking_cycle_and_the_same_result(ur5, monkeypatch):
         calls.append(1)
         return real(*args)
 
-    # The loop's and the cycle start's Python source, so the counted Jacobian is called.
-    monkeypatch.setattr(tracking, "_pose_jacobian", counted)
-    monkeypatch.setattr(tracking, "observe", tracking.observe.py_func)
-    monkeypatch.setattr(guarded, "begin", tracking.begin.py_func)
     q0 = Q_UR5.copy()
     q0[4] = 0.05
     T0 = ur5.fk(q0)
@@ -125,6 +123,10 @@ def test_one_jacobian_per_tracking_cycle_and_the_same_result(ur5, monkeypatch):
     rest = (np.sqrt(np.array(opts.task_weights)), ur5.qd_max, ur5.qlim)
     out_c, out_p = np.zeros((len(path) + 5, 19)), np.zeros((len(path) + 5, 19))
     M_c, status_c = guarded.track_guarded(*args, o[0], *rest, out_c)
+    # The loop's and the cycle start's Python source, so the counted Jacobian is called.
+    monkeypatch.setattr(tracking, "_pose_jacobian", counted)
+    monkeypatch.setattr(tracking, "observe", tracking.observe.py_func)
+    monkeypatch.setattr(guarded, "begin", tracking.begin.py_func)
     M_p, status_p = guarded.track_guarded.py_func(*args, _as_records(o)[0], *rest, out_p)
     assert (M_p, status_p) == (M_c, status_c) and M_c >= len(path)
     assert len(calls) == M_p  # one Jacobian per cycle (row), the figures' too
