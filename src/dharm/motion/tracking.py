@@ -25,6 +25,7 @@ from __future__ import annotations
 import functools
 import inspect
 import math
+import warnings
 from dataclasses import replace
 
 import numpy as np
@@ -32,19 +33,14 @@ import numpy as np
 from dharm.errors import InputError
 from dharm.motion import controllers as _controllers
 from dharm.motion.controllers import Controller, TrackOptions
+from dharm.motion.controllers import options as _options
 from dharm.motion.controllers.options import (
     DAMPING,
-    GAIN_PER_CYCLE,
-    NULLSPACE,
     NULLSPACE_GAIN,
-    OVERRUN_FRACTION,
-    P_HORIZON_CYCLES,
-    RCOND,
     SIGMA_DAMPING,
     TASK_WEIGHTS,
     TOL_POS,
     TOL_ROT,
-    check_task_weights,
 )
 from dharm.motion.path import Path
 from dharm.motion.trajectory import Trajectory
@@ -53,25 +49,27 @@ from dharm.singularity.measures import watched_pairs
 
 __all__ = [
     "CONTROLLERS",
-    "DAMPING",
-    "GAIN_PER_CYCLE",
-    "NULLSPACE",
-    "NULLSPACE_GAIN",
-    "OVERRUN_FRACTION",
-    "P_HORIZON_CYCLES",
-    "RCOND",
-    "SIGMA_DAMPING",
-    "TASK_WEIGHTS",
-    "TOL_POS",
-    "TOL_ROT",
     "TrackOptions",
     "Trajectory",
     "check_start",
-    "check_task_weights",
     "track",
     "trajectory_from_joints",
     "watched_pairs",
 ]
+
+
+def __getattr__(name: str):
+    # The option defaults live in `dharm.motion.controllers.options` (their one home);
+    # old imports from here still work, with a DeprecationWarning.
+    if name in _options.__all__:
+        warnings.warn(
+            f"dharm.motion.tracking.{name} moved to dharm.motion.controllers.options.{name}",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(_options, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 #: Controller names accepted by `track` (`dharm.motion.controllers.CONTROLLERS`).
 CONTROLLERS = _controllers.names()

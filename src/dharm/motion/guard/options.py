@@ -16,9 +16,10 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.motion.controllers.options import DAMPING, TASK_WEIGHTS, check_task_weights
 from dharm.motion.guard.step_back import AUTO, STEP_BACK, elbow_index
 from dharm.motion.path import check_positive
-from dharm.motion.tracking import DAMPING, TASK_WEIGHTS, check_task_weights, watched_pairs
+from dharm.singularity.measures import watched_pairs
 from dharm.singularity.thresholds import Thresholds
 
 __all__ = [
