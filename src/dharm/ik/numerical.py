@@ -92,9 +92,10 @@ class Numerical(IKMethod):
             self.robot, T, q, st, self._w, o.tol_pos, o.tol_rot, o.joint_limits, ran_out
         )
 
-    def _call_one(self, T, q, restarts, seed):
+    def _call(self, kernel, T, q, restarts, seed):
+        # One solve kernel (single or batch) on this robot and these options.
         r = self.robot
-        return self._k.solve(
+        return kernel(
             r.F,
             r.joint_codes,
             T,
@@ -105,6 +106,9 @@ class Numerical(IKMethod):
             seed,
             r.reach,
         )
+
+    def _call_one(self, T, q, restarts, seed):
+        return self._call(self._k.solve, T, q, restarts, seed)
 
     def _rounds_one(self, T, q0, deadline):
         restarts = self.options.restarts
@@ -127,19 +131,9 @@ class Numerical(IKMethod):
         return q, st
 
     def _call_batch(self, T, Q0, restarts, seed):
-        r, k = self.robot, self._k
+        k = self._k
         kernel = k.solve_batch if len(T) >= PARALLEL_IK_FROM else k.solve_batch_serial
-        return kernel(
-            r.F,
-            r.joint_codes,
-            T,
-            Q0,
-            *self._args,
-            restarts,
-            self.options.joint_limits,
-            seed,
-            r.reach,
-        )
+        return self._call(kernel, T, Q0, restarts, seed)
 
     def _rounds_batch(self, T, Q0, deadline):
         restarts = self.options.restarts
