@@ -40,6 +40,14 @@ def check_array(x, *, name: str, shape_tail: tuple = (), finite: bool = True) ->
     return a
 
 
+def check_broadcast(*shapes: tuple, message: str) -> tuple:
+    """Return `shapes` broadcast to one (numpy's rule), or raise ShapeError(message)."""
+    try:
+        return np.broadcast_shapes(*shapes)
+    except ValueError:
+        raise ShapeError(message) from None
+
+
 def as_real_array(x, *, name: str) -> np.ndarray:
     """Return `x` as a float64 array, or raise InputError for what is not plain real numbers.
 
@@ -169,12 +177,11 @@ def pose(
         ]
     else:
         Rm = np.eye(3)
-    try:
-        lead = np.broadcast_shapes(p.shape[:-1], Rm.shape[:-2])
-    except ValueError:
-        raise ShapeError(
-            f"pose: xyz {p.shape} and the rotation {Rm.shape[:-2] + (3,)} stacks do not broadcast"
-        ) from None
+    lead = check_broadcast(
+        p.shape[:-1],
+        Rm.shape[:-2],
+        message=f"pose: xyz {p.shape} and the rotation {Rm.shape[:-2] + (3,)} stacks do not broadcast",
+    )
     T = np.zeros(lead + (4, 4))
     T[..., :3, :3] = Rm
     T[..., :3, 3] = p
@@ -249,10 +256,9 @@ def pose_error(T_a, T_b) -> tuple[np.ndarray, np.ndarray]:
     """
     a = check_pose(T_a, name="T_a")
     b = check_pose(T_b, name="T_b")
-    try:
-        np.broadcast_shapes(a.shape, b.shape)
-    except ValueError:
-        raise ShapeError(f"pose_error: T_a {a.shape} and T_b {b.shape} do not broadcast") from None
+    check_broadcast(
+        a.shape, b.shape, message=f"pose_error: T_a {a.shape} and T_b {b.shape} do not broadcast"
+    )
     dp = np.linalg.norm(a[..., :3, 3] - b[..., :3, 3], axis=-1)
     Rd = np.swapaxes(a[..., :3, :3], -1, -2) @ b[..., :3, :3]
     skew = np.stack(

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from dharm.errors import InputError
-from dharm.se3 import check_pose
+from dharm.se3 import check_broadcast, check_pose
 
 #: The file format written by `LearnedIK.save` (a key of the .npz).
 FORMAT = "dharm-learned-ik/1"
@@ -139,12 +139,11 @@ class LearnedIK:
             )
         if T.ndim == 2 and qc.ndim == 1:
             return k.propose(self._packed, self.dims, self.norm, T, qc)[0]
-        try:
-            lead = np.broadcast_shapes(T.shape[:-2], qc.shape[:-1])
-        except ValueError:
-            raise InputError(
-                f"q_current: shape {qc.shape} does not match targets of shape {T.shape}"
-            ) from None
+        lead = check_broadcast(
+            T.shape[:-2],
+            qc.shape[:-1],
+            message=f"q_current: shape {qc.shape} does not match targets of shape {T.shape}",
+        )
         Tf = np.ascontiguousarray(np.broadcast_to(T, lead + (4, 4)).reshape(-1, 4, 4))
         Qf = np.ascontiguousarray(np.broadcast_to(qc, lead + (self.n,)).reshape(-1, self.n))
         kernel = k.propose_batch if len(Tf) >= 4096 else k.propose_batch_serial
