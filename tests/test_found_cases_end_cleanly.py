@@ -129,11 +129,19 @@ FILES = {
     ),
     "a 0.5 KB alias bomb": FileCase(
         "bomb.yaml", BOMB, dharm.RobotFileError,
-        ("line", "expected at most 100,000", "aliases expand to more than 100,000 values"),
+        ("line", "expected at most 20,000", "aliases expand to more than 20,000 values"),
     ),
     "a 0.5 KB alias bomb in a task file": FileCase(
         "bomb_task.yaml", "robot: ur5\n" + BOMB, dharm.TaskFileError,
-        ("line", "expected at most 100,000", "aliases expand to more than 100,000 values"),
+        ("line", "expected at most 20,000", "aliases expand to more than 20,000 values"),
+    ),
+    "a flat list of 400,000 numbers (YAML)": FileCase(
+        "flat.yaml", "name: [" + ",".join(["1"] * 400_000) + "]\n", dharm.RobotFileError,
+        ("line 1", "expected at most 20,000", "more than 20,000 values"),
+    ),
+    "a flat list of 400,000 numbers (JSON)": FileCase(
+        "flat.json", '{"name": [' + ",".join(["1"] * 400_000) + "]}", dharm.RobotFileError,
+        ("flat.json", "name: more than 20,000 values", "expected at most 20,000"),
     ),
     "JSON duplicate keys": FileCase(
         "dup.json", ROBOT_JSON[:-1] + ', "name": "again"}', dharm.RobotFileError,
@@ -146,6 +154,10 @@ FILES = {
     "1_0 (YAML)": FileCase(
         "ten.yaml", ROBOT.replace("d: 0.3", "d: 1_0"), dharm.RobotFileError,
         ("joints row 1, d", "expected a number", "'1_0'"),
+    ),
+    "!!float 1_0 (an explicit tag)": FileCase(
+        "tagged.yaml", ROBOT.replace("d: 0.3", "d: !!float 1_0"), dharm.RobotFileError,
+        ("line 5", "expected a number as JSON writes it", "'1_0'"),
     ),
     "1_0 (JSON)": FileCase(
         "ten.json", ROBOT_JSON.replace('"d": 0.3', '"d": 1_0'), dharm.RobotFileError,
@@ -227,7 +239,10 @@ def test_a_urdf_joint_without_limit_loads_with_the_explicit_opt_in(tmp_path):
     assert robot.qlim.tolist() == [[-math.pi, math.pi]]
 
 
-def test_the_alias_bomb_is_refused_by_a_count_not_by_expanding_it(tmp_path, monkeypatch):
+@pytest.mark.parametrize("text", [BOMB, "name: [" + ",".join(["1"] * 400_000) + "]\n"])
+def test_an_alias_bomb_or_a_huge_list_is_refused_by_a_count_before_anything_is_built(
+    tmp_path, monkeypatch, text
+):
     # Bounded work: the document is refused before PyYAML constructs a single value.
     import yaml
 
@@ -238,9 +253,9 @@ def test_the_alias_bomb_is_refused_by_a_count_not_by_expanding_it(tmp_path, monk
         "construct_object",
         lambda self, node, deep=False: built.append(node) or real(self, node, deep),
     )
-    path = tmp_path / "bomb.yaml"
-    path.write_text(BOMB)
-    with pytest.raises(dharm.RobotFileError, match="aliases"):
+    path = tmp_path / "big.yaml"
+    path.write_text(text)
+    with pytest.raises(dharm.RobotFileError, match="more than 20,000 values"):
         dharm.load(path)
     assert built == []
 

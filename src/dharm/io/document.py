@@ -28,8 +28,12 @@ def unique_key_loader():
             return super().construct_mapping(node, deep=deep)
 
         def construct_yaml_int(self, node):
-            _check_digits(node.value, f"line {node.start_mark.line + 1}")
+            _check_number(node, _STRICT_INT)
             return super().construct_yaml_int(node)
+
+        def construct_yaml_float(self, node):
+            _check_number(node, _STRICT_FLOAT, _SPECIAL_FLOAT, _STRICT_INT)
+            return super().construct_yaml_float(node)
 
     # Numbers as JSON writes them, nothing else: YAML 1.1 also reads 1_0 as 10, 010 as
     # 8, 0x1f, 0b11 and 1:30 (90) as integers and 1_0.5 as a float, silent surprises in
@@ -44,6 +48,7 @@ def unique_key_loader():
     UniqueKeyLoader.add_implicit_resolver(_FLOAT, _STRICT_FLOAT, list("-+0123456789."))
     UniqueKeyLoader.add_implicit_resolver(_FLOAT, _SPECIAL_FLOAT, list("-+."))
     UniqueKeyLoader.add_constructor(_INT, UniqueKeyLoader.construct_yaml_int)
+    UniqueKeyLoader.add_constructor(_FLOAT, UniqueKeyLoader.construct_yaml_float)
     return UniqueKeyLoader
 
 
@@ -53,12 +58,14 @@ _STRICT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(?=[eE]))(?:
 _SPECIAL_FLOAT = re.compile(r"^(?:[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
 
 
-#: Largest robot or task file read [bytes].
-MAX_BYTES = 4 << 20
+#: Largest robot or task file read [bytes]: real ones hold a few kilobytes, and PyYAML
+#: reads about 2 MB a second.
+MAX_BYTES = 1 << 20
 #: Deepest nesting of lists and mappings (a task file needs 5).
 MAX_DEPTH = 32
-#: Most values a document may hold once YAML aliases are expanded.
-MAX_VALUES = 100_000
+#: Most values a document may hold, as written and with YAML aliases expanded: PyYAML
+#: builds about 30,000 a second, a robot or task file holds a few hundred.
+MAX_VALUES = 20_000
 #: Most digits of an integer (Python's own bound on converting text to int).
 MAX_DIGITS = 4300
 _PLAIN = (dict, list, str, int, float, bool, type(None))
@@ -73,10 +80,10 @@ def read_document(path, error):
 
     `error` is the DharmError subclass to raise; its message names the file and, for a
     syntax error, the line. The document is bounded before it is built: at most
-    MAX_BYTES, MAX_DEPTH levels of nesting, MAX_VALUES values with YAML aliases
-    expanded (an alias bomb fails in milliseconds), plain values only (mappings, lists,
-    text, numbers, booleans, null: no ``!!set``, dates or binary), no key twice, and
-    numbers of at most 4300 digits.
+    MAX_BYTES, MAX_DEPTH levels of nesting, MAX_VALUES values as written and with YAML
+    aliases expanded (an alias bomb fails in milliseconds), plain values only
+    (mappings, lists, text, numbers, booleans, null: no ``!!set``, dates or binary), no
+    key twice, and numbers of at most MAX_DIGITS digits.
     """
     p = Path(path)
     try:
@@ -104,6 +111,15 @@ def _too_deep(where: str) -> str:
     return f"{where}: nested more than {MAX_DEPTH} levels deep; expected at most {MAX_DEPTH}"
 
 
+def _check_number(node, *forms) -> None:
+    # An explicit tag (!!int 0x10, !!float 1_0) reaches YAML 1.1's readers, which take
+    # forms JSON does not write; those are refused here as the implicit ones are.
+    where = f"line {node.start_mark.line + 1}"
+    if not any(form.match(node.value) for form in forms):
+        raise _Refused(f"{where}: expected a number as JSON writes it, got {node.value[:40]!r}")
+    _check_digits(node.value, where)
+
+
 def _check_digits(digits: str, where: str) -> None:
     # Python refuses longer integers itself, with advice (sys.set_int_max_str_digits)
     # meant for programmers, not for the author of a robot file.
@@ -125,7 +141,8 @@ def _json(text: str):
         return dict(items)
 
     def parse_int(digits: str) -> int:
-        _check_digits(digits, f"line {text.count(chr(10), 0, text.find(digits)) + 1}")
+        if len(digits) > MAX_DIGITS:  # the line is looked up only for the message
+            _check_digits(digits, f"line {text.count(chr(10), 0, text.find(digits)) + 1}")
         return int(digits)
 
     try:
@@ -142,6 +159,8 @@ def _flow_depth(text: str) -> tuple[int, int]:
     """Return the deepest nesting of [ and { in `text` (outside quotes and comments) and its line."""
     # PyYAML's parser slows down quadratically with flow depth (50,000 brackets: 2 s);
     # this scan is linear and lets a hostile file fail before parsing.
+    if text.count("[") + text.count("{") <= MAX_DEPTH:  # cannot nest deeper: no scan
+        return 0, 0
     depth = deepest = 0
     quote = None
     number = 0
@@ -170,6 +189,7 @@ def _yaml(text: str):
     deepest, line = _flow_depth(text)
     if deepest > MAX_DEPTH:
         raise _Refused(_too_deep(f"line {line}"))
+    _count_nodes(text)
     loader = unique_key_loader()(text)
     try:
         node = loader.get_single_node()
@@ -185,6 +205,25 @@ def _yaml(text: str):
         raise _Refused(f"not a value dharm reads ({_cut(exc)})") from None
     finally:
         loader.dispose()
+
+
+def _count_nodes(text: str) -> None:
+    # Before PyYAML builds anything: a 4 MB list of numbers would take minutes to build.
+    # libyaml's event stream counts a million values a second; without it, PyYAML's own.
+    import yaml
+
+    count = 0
+    kinds = (yaml.ScalarEvent, yaml.AliasEvent, yaml.CollectionStartEvent)
+    try:
+        for event in yaml.parse(text, Loader=getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+            count += isinstance(event, kinds)
+            if count > MAX_VALUES:
+                raise _Refused(
+                    f"line {event.start_mark.line + 1}: more than {MAX_VALUES:,} values; "
+                    f"expected at most {MAX_VALUES:,} (a robot or task file holds a few hundred)"
+                )
+    except yaml.YAMLError:
+        return  # the parse that follows names the problem and its line
 
 
 def _check_size(root) -> None:
@@ -234,8 +273,16 @@ def _check_plain(data) -> None:
     # Values a robot or task file can hold; YAML tags such as !!set, !!binary or a date
     # construct other types that no field expects.
     stack = [(data, "document", 0)]
+    count = 1
     while stack:
         value, where, level = stack.pop()
+        if isinstance(value, (dict, list)):
+            count += len(value)  # counted before walking: JSON's are built fast, not walked
+            if count > MAX_VALUES:
+                raise _Refused(
+                    f"{where}: more than {MAX_VALUES:,} values; expected at most "
+                    f"{MAX_VALUES:,} (a robot or task file holds a few hundred)"
+                )
         if level > MAX_DEPTH:
             raise _Refused(_too_deep(re.split(r"[.\[]", where)[0]))
         if not isinstance(value, _PLAIN):
