@@ -91,7 +91,7 @@ def _fk_into(F, types, q, out):
     _store(A, out)
 
 
-@njit(cache=True)
+@njit(cache=True, reads=("q",))
 def finite(q):
     """Return True when every entry of the 1-D array q is finite."""
     for i in range(q.shape[0]):

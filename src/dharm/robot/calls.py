@@ -33,8 +33,12 @@ __all__ = [
 def _blocks(count: int):
     # The multi-threaded block kernel for large stacks, its serial twin (the same bits)
     # below `dharm.kernels.PARALLEL_FROM`.
+    # A short stack goes row by row through the single-configuration kernels (compiled
+    # anyway), not through the block code (seconds to compile).
     from dharm.kernels import PARALLEL_FROM, chain_blocks
 
+    if count < chain_blocks.ROWS_BELOW:
+        return chain_blocks.rows
     return chain_blocks.blocks if count >= PARALLEL_FROM else chain_blocks.blocks_serial
 
 

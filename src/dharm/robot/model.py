@@ -28,27 +28,29 @@ _TOOL = "tool"
 # The single-configuration kernels of `dharm.kernels.chain`, bound on first use (numba is
 # imported then, not with dharm) to their compiled entries (`chain.direct`: no per-call
 # typing, so the callers pass only float64 C-contiguous aligned arrays). Until then each
-# name is a loader that binds all three and calls its kernel, so that a call costs one
-# global lookup, not an import check.
-def _bind() -> None:
-    global _fk1, _jacobian1, _jacobian_tool1
+# name is a loader that binds its own kernel (so a first `fk` does not compile the two
+# Jacobians too) and calls it, so that a call costs one global lookup, not an import check.
+def _bound(name: str):
     from dharm.kernels import chain as k
 
-    _fk1, _jacobian1, _jacobian_tool1 = map(k.direct, (k.fk, k.jacobian, k.jacobian_tool))
+    return k.direct(getattr(k, name))
 
 
 def _fk1(chain, q, out):
-    _bind()
+    global _fk1
+    _fk1 = _bound("fk")
     return _fk1(chain, q, out)
 
 
 def _jacobian1(chain, q, out):
-    _bind()
+    global _jacobian1
+    _jacobian1 = _bound("jacobian")
     return _jacobian1(chain, q, out)
 
 
 def _jacobian_tool1(chain, q, out):
-    _bind()
+    global _jacobian_tool1
+    _jacobian_tool1 = _bound("jacobian_tool")
     return _jacobian_tool1(chain, q, out)
 
 
