@@ -201,6 +201,7 @@ def _load(path: Path, error: type):
 
 def _check_message(text: str, words) -> None:
     assert len(text) < MESSAGE_LIMIT, len(text)
+    assert "\n" not in text.rstrip("\n"), text  # one line
     for w in words:
         assert w in text, (w, text)
 
@@ -294,6 +295,10 @@ API = {
     "ik(seed=np.array([0, 1]))": (
         lambda r: r.ik(r.fk(np.full(6, 0.3)), seed=np.array([0, 1])),
         ("seed:", "expected an integer", "array([0, 1])"),
+    ),
+    "ik(seed=a masked array)": (
+        lambda r: r.ik(r.fk(np.full(6, 0.3)), seed=_masked([0, 1], [0, 1])),
+        ("seed:", "expected an integer", "got masked_array(data=[0.0, --]"),
     ),
     "parallel_index(q, joints=[])": (
         lambda r: r.parallel_index(np.full(6, 0.3), joints=[]),
@@ -629,11 +634,11 @@ def test_ctrl_c_at_fixed_moments_of_check_out_leaves_only_whole_files(
             assert not out.exists() and "KeyboardInterrupt" in err, err
         elif proc.returncode == 130:
             assert err.strip().splitlines() == ["dharm: interrupted"], err
-            interrupted_mid_write += 0 < len(names) < len(CHECK_FILES)
+            interrupted_mid_write += out.exists() and len(names) < len(CHECK_FILES)
         else:  # finished before the signal: the whole set is there
             assert proc.returncode in (0, 1) and names == sorted(CHECK_FILES), err
             assert "Traceback" not in err, err
-    assert interrupted_mid_write >= 1  # the moments really fell inside the writing
+    assert interrupted_mid_write >= 2  # the moments really fell inside the writing
 
 
 def test_a_corrupted_kernel_cache_recovers(tmp_path):

@@ -28,8 +28,8 @@ _SHOW.maxlong = 40
 
 
 def shown(value) -> str:
-    """Return a short repr of `value` for a message (deep or long values are cut with "...")."""
-    return _SHOW.repr(value)
+    """Return a short one-line repr of `value` for a message (long values cut with "...")."""
+    return " ".join(_SHOW.repr(value).split())  # numpy's reprs of arrays span lines
 
 
 def check_count(value, *, name: str, lo: int = 0) -> int:
