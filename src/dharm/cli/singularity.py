@@ -34,7 +34,7 @@ def measures(
 
     r, qv = robot_at(robot, q, deg, tip)
     m = measures(r, qv)
-    st = ("normal", "warning", "critical")[int(state(m, Thresholds()))]
+    st = state(m, Thresholds()).label  # the State's own label, not a second list of them
     data = {
         "robot": r.name,
         "sigma_min": m.sigma_min,
