@@ -4,8 +4,7 @@
 of Q (N, n) on the packed chain (`dharm.kernels.packed`), writing into the caller's
 array seen as (N, m): m = 16 (a pose), 16·n (the joint frames) or 6·n (J, row-major).
 It runs on all cores (prange); `blocks_serial` is its thread-free twin (the same bits),
-for stacks below `dharm.kernels.PARALLEL_FROM`, and `rows` runs stacks shorter than
-`ROWS_BELOW` through the single-configuration kernels. All expect finite input (the caller
+for stacks below `dharm.kernels.PARALLEL_FROM`. Both expect finite input (the caller
 checks).
 
 A batch runs in blocks of B configurations. Inside a block every step is a loop over
@@ -261,20 +260,3 @@ def blocks(chain, Q, what, out):
 
 #: The thread-free twin of `blocks` (the same bits): no parallel compile, no thread pool.
 blocks_serial = njit(cache=True, reads=("chain", "Q"))(blocks.py_func)
-
-#: Stacks below this many configurations run `rows`: at most ~50 ns a configuration
-#: slower (a few µs a call), seconds less to compile for a program that only meets short
-#: stacks (`dharm info`'s self-checks: 50 to 300 configurations).
-ROWS_BELOW = 16 * B
-
-
-@njit(cache=True, reads=("chain", "Q"))
-def rows(chain, Q, what, out):
-    """`blocks` for a short stack: each row through the single-configuration kernels.
-
-    The same bits as `dharm.kernels.chain`'s entries; it compiles only what they compile
-    (the block code costs seconds to compile for, say, the 17 poses `dharm info` needs).
-    """
-    types = kinds(chain)
-    for k in range(Q.shape[0]):
-        _one(chain, types, Q[k], what, out[k])

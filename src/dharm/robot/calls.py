@@ -33,12 +33,11 @@ __all__ = [
 def _blocks(count: int):
     # The multi-threaded block kernel for large stacks, its serial twin (the same bits)
     # below `dharm.kernels.PARALLEL_FROM`.
-    # A short stack goes row by row through the single-configuration kernels (compiled
-    # anyway), not through the block code (seconds to compile).
+    # (Every size runs the block code: a short stack through the single-configuration
+    # kernels would compile seconds less but differ from a long one by an ulp, and a
+    # chunked map must give the bits of one call.)
     from dharm.kernels import PARALLEL_FROM, chain_blocks
 
-    if count < chain_blocks.ROWS_BELOW:
-        return chain_blocks.rows
     return chain_blocks.blocks if count >= PARALLEL_FROM else chain_blocks.blocks_serial
 
 
