@@ -21,6 +21,7 @@ from dharm.ik.result import IKResult
 # Layout of a stats row (the kernels' own, `dharm.kernels.ik`; repeated here so that
 # the front end need not import numba).
 S_ITERATIONS, S_RESTARTS, S_STATUS, S_POS, S_ROT, S_MPOS, S_MROT, S_INSIDE = range(8)
+N_STATS = 8
 
 
 @dataclass

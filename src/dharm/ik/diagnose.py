@@ -35,21 +35,15 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
             ),
         )
     budget = "time budget spent" if ran_out else f"{int(st[k.S_RESTARTS])} restarts spent"
-    free, free_st = k.solve(
-        robot.F,
-        robot.joint_codes,
-        T,
-        q,
-        robot.qlim,
-        w,
-        min(tol_pos, 1e-9),
-        min(tol_rot, 1e-9),
-        100,
-        8,
-        False,
-        np.uint64(7),
-        np.inf,
-    )
+    from dharm.kernels.ik_options import ik_options
+
+    # A free search (no limits, eight restarts of 100 iterations) to the tighter of the
+    # tolerances and 1e-9; what it finds is then wrapped into the limits.
+    rescue = ik_options(
+        tol_pos=min(tol_pos, 1e-9), tol_rot=min(tol_rot, 1e-9), weights=w,
+        max_iterations=100, restarts=8, seed=7, joint_limits=False,
+    )  # fmt: skip
+    free, free_st = k.solve(robot.chain, np.ascontiguousarray(robot.qlim), rescue, T, q)
     if free_st[k.S_STATUS] == k.CONVERGED:
         wrapped = _wrap_into_limits(robot, free)
         v = k.verify(robot.F, robot.joint_codes, T, wrapped, w)

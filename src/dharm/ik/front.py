@@ -91,7 +91,12 @@ class IKSolver:
         ):
             if q0 is None:
                 q0 = self._q_mid
-            if type(q0) is np.ndarray and q0.shape == (self._n,) and q0.dtype == _F64:
+            if (
+                type(q0) is np.ndarray
+                and q0.shape == (self._n,)
+                and q0.dtype == _F64
+                and q0.flags.c_contiguous
+            ):
                 res = self._primary.solve_one(T, q0)
                 if res is not None and (res.success or not self._auto):
                     return res
@@ -241,6 +246,18 @@ def options_of(
         tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed, max_iterations,
         time_budget, method,
     )  # fmt: skip
+
+
+def robot_ik(
+    robot, T, q0, warm_start, tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed,
+    max_iterations, time_budget, method,
+) -> IKResult:  # fmt: skip
+    """`Robot.ik` (its keywords in order, after T, q0 and warm_start)."""
+    o = options_of(
+        tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed, max_iterations,
+        time_budget, method,
+    )  # fmt: skip
+    return solver_for(robot, o).solve(T, q0, warm_start=warm_start)
 
 
 def solve_ik(robot, T, q0=None, *, warm_start=None, **options) -> IKResult:

@@ -12,6 +12,7 @@ import time
 import numpy as np
 
 from dharm.ik.base import (
+    N_STATS,
     S_INSIDE,
     S_ITERATIONS,
     S_MPOS,
@@ -27,6 +28,7 @@ from dharm.ik.diagnose import diagnose, kernels
 from dharm.ik.options import IKOptions
 from dharm.ik.result import IKResult
 from dharm.kernels import PARALLEL_IK_FROM
+from dharm.kernels.ik_options import ik_options
 from dharm.se3 import POSE_TOLERANCE
 
 
@@ -37,23 +39,30 @@ class Numerical(IKMethod):
 
     def __init__(self, robot, options: IKOptions):
         super().__init__(robot, options)
-        o = options
-        self._k = k = kernels()
-        self._w = o.axis_weights.copy()
-        self._args = (robot.qlim, self._w, o.tol_pos, o.tol_rot, o.max_iterations)
-        self._seed = np.uint64(o.seed)
-        self._converged = k.CONVERGED
-        self._non_finite = k.NON_FINITE
-        # One compiled call per target when no time budget splits the restarts in rounds.
+        self._k = kernels()
+        self._w = options.axis_weights.copy()
+        self._chain = robot.chain
+        self._qlim = np.ascontiguousarray(robot.qlim, dtype=np.float64)
+        self._reach = robot.reach
+        self._opts = self._record(options.restarts, options.seed)
+        self._converged = self._k.CONVERGED
+        self._non_finite = self._k.NON_FINITE
+        # One compiled call per target when no time budget splits the restarts in rounds;
+        # the entry skips numba's typing of the arguments (the front end has checked them).
         from dharm.kernels import ik_entry
 
-        self._one = ik_entry.solve_one
-        self._p, self._ip = ik_entry.pack(
-            robot.F, robot.qlim, self._w, o.tol_pos, o.tol_rot, robot.reach, POSE_TOLERANCE,
-            o.max_iterations, o.restarts, o.joint_limits, o.seed,
-        )  # fmt: skip
-        self._types = robot.joint_codes
+        self._one = ik_entry.direct()
         self._n = robot.n
+        self._width = robot.n + N_STATS
+
+    def _record(self, restarts: int, seed: int) -> np.ndarray:
+        # The kernels' options record (`dharm.kernels.ik_options`) with these restarts.
+        o = self.options
+        return ik_options(
+            tol_pos=o.tol_pos, tol_rot=o.tol_rot, weights=self._w,
+            max_iterations=o.max_iterations, restarts=restarts, seed=seed,
+            joint_limits=o.joint_limits, reach=self._reach, pose_tol=POSE_TOLERANCE,
+        )  # fmt: skip
 
     def _deadline(self):
         b = self.options.time_budget
@@ -63,8 +72,11 @@ class Numerical(IKMethod):
         o = self.options
         if o.time_budget is None:
             n = self._n
-            out = np.empty(n + 8)
-            self._one(self._p, self._ip, self._types, T, q0, out)
+            out = np.empty(self._width)
+            if self._one(self._chain, self._qlim, self._opts, T, q0, out):
+                # Verified in the kernel; Python floats are cheaper than numpy scalars here.
+                it, restarts, _, pos, rot = out[n : n + 5].tolist()
+                return IKResult.make(out[:n], True, int(it), int(restarts), pos, rot, "", self.name)
             q, st = out[:n], out[n:]
             deadline = None
         else:
@@ -72,7 +84,7 @@ class Numerical(IKMethod):
                 return None  # refused: the front end's checks explain
             deadline = self._deadline()
             q, st = self._rounds_one(T, q0, deadline)
-        s = st.tolist()  # Python floats: cheaper than numpy scalars for one target
+        s = st.tolist()
         if s[S_STATUS] == self._non_finite:
             return None  # refused (T not a pose, q0 not finite): the front end's checks explain
         ok = (
@@ -94,18 +106,7 @@ class Numerical(IKMethod):
 
     def _call(self, kernel, T, q, restarts, seed):
         # One solve kernel (single or batch) on this robot and these options.
-        r = self.robot
-        return kernel(
-            r.F,
-            r.joint_codes,
-            T,
-            q,
-            *self._args,
-            restarts,
-            self.options.joint_limits,
-            seed,
-            r.reach,
-        )
+        return kernel(self._chain, self._qlim, self._record(restarts, seed), T, q)
 
     def _call_one(self, T, q, restarts, seed):
         return self._call(self._k.solve, T, q, restarts, seed)
@@ -113,16 +114,16 @@ class Numerical(IKMethod):
     def _rounds_one(self, T, q0, deadline):
         restarts = self.options.restarts
         if deadline is None:
-            return self._call_one(T, q0, restarts, self._seed)
+            return self._call_one(T, q0, restarts, self.options.seed)
         # With a time budget, restarts run in small rounds and the clock is read between them.
-        q, st = self._call_one(T, q0, 0, self._seed)
+        q, st = self._call_one(T, q0, 0, self.options.seed)
         done = 0
         seed = self.options.seed
         while (
             st[S_STATUS] != self._converged and done < restarts and time.perf_counter() < deadline
         ):
             step = min(4, restarts - done)
-            q2, s2 = self._call_one(T, q, step, np.uint64(seed + done + 1))
+            q2, s2 = self._call_one(T, q, step, seed + done + 1)
             done += step
             iterations = st[S_ITERATIONS] + s2[S_ITERATIONS]
             if s2[S_STATUS] == self._converged or s2[S_POS] + s2[S_ROT] < st[S_POS] + st[S_ROT]:
@@ -138,9 +139,9 @@ class Numerical(IKMethod):
     def _rounds_batch(self, T, Q0, deadline):
         restarts = self.options.restarts
         if deadline is None:
-            return self._call_batch(T, Q0, restarts, self._seed)
+            return self._call_batch(T, Q0, restarts, self.options.seed)
         # Rounds over the unsolved targets, so that a time budget stops between rounds.
-        Q, S = self._call_batch(T, Q0, 0, self._seed)
+        Q, S = self._call_batch(T, Q0, 0, self.options.seed)
         done = 0
         seed = self.options.seed
         while done < restarts and time.perf_counter() < deadline:
@@ -148,7 +149,7 @@ class Numerical(IKMethod):
             if todo.size == 0:
                 break
             step = min(4, restarts - done)
-            Q2, S2 = self._call_batch(T[todo], Q[todo], step, np.uint64(seed + done + 1))
+            Q2, S2 = self._call_batch(T[todo], Q[todo], step, seed + done + 1)
             done += step
             iterations = S[todo, S_ITERATIONS] + S2[:, S_ITERATIONS]
             better = (S2[:, S_STATUS] == self._converged) | (

@@ -107,6 +107,11 @@ class IKOptions:
                 f"method: expected one of {', '.join(map(repr, METHOD_NAMES))}, "
                 f"got {shown(self.method)}"
             )
+        # Hashed once: every `robot.ik` call looks its solver up by its options.
+        put(self, "_hash", hash(tuple(getattr(self, f.name) for f in fields(self))))
+
+    def __hash__(self) -> int:
+        return self._hash
 
     @property
     def axis_weights(self) -> np.ndarray:

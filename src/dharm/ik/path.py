@@ -75,17 +75,14 @@ def ik_path(
     )
     tol_pos, tol_rot, joint_limits = o.tol_pos, o.tol_rot, o.joint_limits
     k = kernels()
+    from dharm.kernels.ik_options import ik_options
+
+    opts = ik_options(
+        tol_pos=tol_pos, tol_rot=tol_rot, weights=o.axis_weights, max_iterations=o.max_iterations,
+        restarts=0, seed=0, joint_limits=joint_limits,
+    )  # fmt: skip
     Q, S = k.solve_path(
-        robot.F,
-        robot.joint_codes,
-        np.ascontiguousarray(T),
-        q0,
-        robot.qlim,
-        o.axis_weights.copy(),
-        tol_pos,
-        tol_rot,
-        o.max_iterations,
-        joint_limits,
+        robot.chain, np.ascontiguousarray(robot.qlim), opts, np.ascontiguousarray(T), q0
     )
     ok = (
         (S[:, k.S_MPOS] <= tol_pos)

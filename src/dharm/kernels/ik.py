@@ -52,50 +52,57 @@ def _descend(F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits, work):
     return descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work)
 
 
+# Layout of the stats row every solve returns.
+S_ITERATIONS, S_RESTARTS, S_STATUS, S_POS, S_ROT, S_MPOS, S_MROT, S_INSIDE = range(8)
+N_STATS = 8
+
+
+@njit(cache=True, inline="always")
+def kinds_of(chain):
+    """Return the joint kind codes (n,) int64 of a packed chain (`dharm.kernels.packed`)."""
+    n = chain.shape[0] - 1
+    types = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        types[i] = np.int64(chain[i, 3, 0])
+    return types
+
+
 # Inlined into its one caller, `_solve_verified`: one compiled function fewer.
 @njit(cache=True, inline="always")
-def _solve_into(
-    F,
-    types,
-    T,
-    q0,
-    qlim,
-    w,
-    tol_pos,
-    tol_rot,
-    max_iter,
-    restarts,
-    limits,
-    seed,
-    reach,
-    q_out,
-    stats,
-):
-    # stats: [iterations, restarts used, |Δp|, angle, status]
+def _solve_into(F, types, qlim, o, T, q0, q_out, stats, q, best, held, work):
+    # Writes q_out and stats[S_ITERATIONS], stats[S_RESTARTS], stats[S_STATUS] and the
+    # search's own residual in stats[S_POS], stats[S_ROT] (the verification overwrites it).
     n = types.shape[0]
+    stats[S_ITERATIONS] = 0.0
+    stats[S_RESTARTS] = 0.0
     for i in range(n):
         q_out[i] = q0[i]  # never leave q_out uninitialised, even when refusing to start
     for r in range(4):
         for c in range(4):
             if not math.isfinite(T[r, c]):
-                stats[4] = NON_FINITE
+                stats[S_STATUS] = NON_FINITE
                 return
     for i in range(n):
         if not math.isfinite(q0[i]):
-            stats[4] = NON_FINITE
+            stats[S_STATUS] = NON_FINITE
             return
+    w = o.weights
+    limits = o.joint_limits
+    restarts = o.restarts
     # A target beyond the reach bound cannot be met: one descent finds the closest pose,
     # restarts would only spend time.
     dx = T[0, 3] - F[0, 0, 3]
     dy = T[1, 3] - F[0, 1, 3]
     dz = T[2, 3] - F[0, 2, 3]
-    if w[0] > 0.0 and w[1] > 0.0 and w[2] > 0.0 and math.sqrt(dx * dx + dy * dy + dz * dz) > reach:
+    if (
+        w[0] > 0.0
+        and w[1] > 0.0
+        and w[2] > 0.0
+        and math.sqrt(dx * dx + dy * dy + dz * dz) > o.reach
+    ):
         restarts = 0
-    work = _workspace(n)
-    held = np.zeros(n, dtype=np.bool_)
-    q = np.empty(n)
-    best = np.empty(n)
     for i in range(n):
+        held[i] = False
         best[i] = q0[i]  # what comes back when every descent diverges (a target at 1e308)
     best_E = np.inf
     best_pos = np.inf
@@ -103,7 +110,7 @@ def _solve_into(
     total = 0
     # The restart stream depends on the seed and the target, not on the target's place
     # in a batch: a single solve and the same target inside a batch give the same q.
-    state = np.uint64(seed)
+    state = o.seed
     for r in range(3):
         for c in range(4):
             state, u = _splitmix(state ^ np.uint64(np.int64(T[r, c] * 1e12) & 0x7FFFFFFFFFFFFFFF))
@@ -120,8 +127,9 @@ def _solve_into(
         # that a free descent walks around.
         free = limits and attempt % 2 == 1
         it, pos, ang, ok = descend(
-            F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits and not free, work
-        )
+            F, types, T, q, qlim, w, held, o.tol_pos, o.tol_rot, o.max_iterations,
+            limits and not free, work,
+        )  # fmt: skip
         total += it
         if free:
             inside = True
@@ -145,81 +153,79 @@ def _solve_into(
             for i in range(n):
                 best[i] = q[i]
         if ok:
-            for i in range(n):
-                q_out[i] = q[i]
-            stats[0] = total
-            stats[1] = attempt
-            stats[2] = pos
-            stats[3] = ang
-            stats[4] = CONVERGED
-            return
+            stats[S_RESTARTS] = attempt
+            stats[S_STATUS] = CONVERGED
+            break
+    else:
+        stats[S_RESTARTS] = restarts
+        stats[S_STATUS] = ITERATIONS
     for i in range(n):
         q_out[i] = best[i]
-    stats[0] = total
-    stats[1] = restarts
-    stats[2] = best_pos
-    stats[3] = best_ang
-    stats[4] = ITERATIONS
+    stats[S_ITERATIONS] = total
+    stats[S_POS] = best_pos
+    stats[S_ROT] = best_ang
 
 
-# Layout of the stats row every solve returns.
-S_ITERATIONS, S_RESTARTS, S_STATUS, S_POS, S_ROT, S_MPOS, S_MROT, S_INSIDE = range(8)
-N_STATS = 8
-
-
-@njit(cache=True, reads=("F", "types", "T", "q0", "qlim", "w"))
-def _solve_verified(
-    F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach, q, st
-):
+@njit(cache=True, reads=("F", "types", "qlim", "T", "q0"))
+def _solve_verified(F, types, qlim, o, T, q0, q, st):
     """Solve one target T (4, 4) from q0 (n,) into q (n,) and stats st (N_STATS,).
 
-    `reach` [m] bounds the tool's distance from the first joint: no restarts beyond it.
+    F (n + 1, 4, 4) and types (n,): the chain (a packed chain serves as F); qlim (n, 2);
+    o: one `IK_OPTIONS` record. Returns the verdict: True when FK of q meets the
+    tolerances on the weighted axes and, under `o.joint_limits`, q lies inside the limits.
     """
-    raw = np.zeros(5)
-    _solve_into(
-        F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach, q, raw
-    )
-    st[S_ITERATIONS] = raw[0]
-    st[S_RESTARTS] = raw[1]
-    st[S_STATUS] = raw[4]
+    n = types.shape[0]
+    # One scratch allocation for the search (q, best, the verification's pose and
+    # residual) and one for the descent's workspace: allocations were a fifth of a solve.
+    s = np.empty(2 * n + 22)
+    held = np.empty(n, dtype=np.bool_)
+    _solve_into(F, types, qlim, o, T, q0, q, st, s[:n], s[n : 2 * n], held, _workspace(n))
     # The verdict is re-derived from a fresh FK of the returned q, never taken from the search.
-    v = np.empty(4)
-    _verify_into(F, types, T, q, w, v)
-    st[S_POS], st[S_ROT], st[S_MPOS], st[S_MROT] = v[0], v[1], v[2], v[3]
+    A = s[2 * n : 2 * n + 16].reshape((4, 4))
+    e = s[2 * n + 16 : 2 * n + 22]
+    _fk_into(F, types, q, A)
+    st[S_POS], st[S_ROT] = pose_residual(T, A, e)
+    st[S_MPOS], st[S_MROT] = _masked_errors(e, o.weights)
     inside = 1.0
-    for i in range(q.shape[0]):
+    for i in range(n):
         if not (q[i] >= qlim[i, 0] and q[i] <= qlim[i, 1]):
             inside = 0.0
     st[S_INSIDE] = inside
+    if st[S_STATUS] == NON_FINITE:
+        return False
+    return (
+        st[S_MPOS] <= o.tol_pos and st[S_MROT] <= o.tol_rot and (inside > 0.0 or not o.joint_limits)
+    )
 
 
-def solve(F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach):
+def solve(chain, qlim, opts, T, q0):
     """Solve one target T (4, 4) from q0 (n,); return (q, stats (N_STATS,)).
 
-    A Python wrapper of `_solve_verified` (a compiled wrapper would be one more kernel
-    to compile on first use, for the two allocations it saves).
+    chain: the packed chain (`robot.chain`); qlim (n, 2); opts: `ik_options(...)`. A
+    Python wrapper of `dharm.kernels.ik_entry.solve_one` (the compiled entry `robot.ik`
+    uses), for the rarer calls: the time budget's rounds and the diagnosis.
     """
-    q = np.empty(types.shape[0])
-    st = np.zeros(N_STATS)
-    _solve_verified(
-        F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach, q, st
-    )
-    return q, st
+    from dharm.kernels.ik_entry import solve_one
+
+    n = chain.shape[0] - 1
+    out = np.zeros(n + N_STATS)
+    solve_one(chain, qlim, opts, T, q0, out)
+    return out[:n], out[n:]
 
 
-@njit(cache=True, parallel=True)
-def solve_batch(
-    F, types, T, Q0, qlim, w, tol_pos, tol_rot, max_iter, restarts, limits, seed, reach
-):
-    """Solve targets T (N, 4, 4) from Q0 (N, n) across all cores; return (Q, stats (N, N_STATS))."""
+@njit(cache=True, parallel=True, reads=("chain", "qlim", "opts", "T", "Q0"))
+def solve_batch(chain, qlim, opts, T, Q0):
+    """Solve targets T (N, 4, 4) from Q0 (N, n) across all cores; return (Q, stats (N, N_STATS)).
+
+    chain: the packed chain; qlim (n, 2); opts: `ik_options(...)` (one record).
+    """
     N = T.shape[0]
+    types = kinds_of(chain)
     Q = np.empty((N, types.shape[0]))
     st = np.zeros((N, N_STATS))
     for k in prange(N):
-        _solve_verified(
-            F, types, T[k], Q0[k], qlim, w, tol_pos, tol_rot, max_iter, restarts, limits,
-            seed, reach, Q[k], st[k],
-        )  # fmt: skip
+        # The record is taken inside the loop: a parallel loop cannot capture one.
+        _solve_verified(chain, types, qlim, opts[0], T[k], Q0[k], Q[k], st[k])
     return Q, st
 
 
@@ -272,42 +278,31 @@ def verify_batch(F, types, T, Q, w):
     return out
 
 
-@njit(cache=True)
-def solve_path(F, types, T, q0, qlim, w, tol_pos, tol_rot, max_iter, limits):
+@njit(cache=True, reads=("chain", "qlim", "opts", "T", "q0"))
+def solve_path(chain, qlim, opts, T, q0):
     """Solve targets T (N, 4, 4) in order, each warm-started from the previous answer.
 
-    No restarts: a local descent from the neighbour stays on its branch. Returns
-    (Q (N, n), stats (N, N_STATS)); a failed sample keeps its best q and the next
-    sample starts from it.
+    chain: the packed chain; qlim (n, 2); opts: `ik_options(...)`, as a rule with no
+    restarts and no reach bound (a local descent from the neighbour stays on its branch).
+    Returns (Q (N, n), stats (N, N_STATS)); a failed sample keeps its best q and the
+    next sample starts from it.
     """
     N = T.shape[0]
+    types = kinds_of(chain)
     n = types.shape[0]
+    o = opts[0]
     Q = np.empty((N, n))
     st = np.zeros((N, N_STATS))
     prev = q0.copy()
     for k in range(N):
-        _solve_verified(
-            F,
-            types,
-            T[k],
-            prev,
-            qlim,
-            w,
-            tol_pos,
-            tol_rot,
-            max_iter,
-            0,
-            limits,
-            np.uint64(0),
-            np.inf,
-            Q[k],
-            st[k],
-        )
+        _solve_verified(chain, types, qlim, o, T[k], prev, Q[k], st[k])
         for i in range(n):
             prev[i] = Q[k, i]
     return Q, st
 
 
 # Thread-free twins of the batch kernels, for stacks too small to pay for the thread pool.
-solve_batch_serial = njit(cache=True)(solve_batch.py_func)
+solve_batch_serial = njit(cache=True, reads=("chain", "qlim", "opts", "T", "Q0"))(
+    solve_batch.py_func
+)
 verify_batch_serial = njit(cache=True)(verify_batch.py_func)

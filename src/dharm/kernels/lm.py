@@ -241,22 +241,34 @@ def polish(F, types, T, q, w, tol_pos, tol_rot, max_iter):
 
 @njit(cache=True)
 def workspace(n):
-    """Return the scratch arrays of `descend` for an n-joint chain (a tuple; reuse it)."""
-    return (
-        np.empty((3, 4)),
-        np.empty((6, n)),
-        np.empty(6),
-        np.empty(6),
-        np.empty((n, n)),
-        np.empty(n),
-        np.empty(n),
-        np.empty(n),
-        np.empty((3, 4)),
-        np.empty((n, n)),
-        np.empty(n),
-        np.empty(n, dtype=np.bool_),
-        np.empty((6, n)),
-    )
+    """Return the scratch arrays of `descend` for an n-joint chain (a tuple; reuse it).
+
+    The float arrays are views of one buffer: two allocations instead of thirteen.
+    """
+    buf = np.empty(36 + 12 * n + 2 * n * n + 4 * n)
+    a = 0
+    A = buf[a : a + 12].reshape((3, 4))
+    a += 12
+    J = buf[a : a + 6 * n].reshape((6, n))
+    a += 6 * n
+    e = buf[a : a + 6]
+    e_new = buf[a + 6 : a + 12]
+    a += 12
+    H = buf[a : a + n * n].reshape((n, n))
+    a += n * n
+    g = buf[a : a + n]
+    dq = buf[a + n : a + 2 * n]
+    q_new = buf[a + 2 * n : a + 3 * n]
+    a += 3 * n
+    A_new = buf[a : a + 12].reshape((3, 4))
+    a += 12
+    H0 = buf[a : a + n * n].reshape((n, n))
+    a += n * n
+    gf = buf[a : a + n]
+    a += n
+    J_new = buf[a : a + 6 * n].reshape((6, n))
+    free = np.empty(n, dtype=np.bool_)
+    return (A, J, e, e_new, H, g, dq, q_new, A_new, H0, gf, free, J_new)
 
 
 def descend_once(F, types, T, q0, qlim, w, held, tol_pos, tol_rot, max_iter, limits):

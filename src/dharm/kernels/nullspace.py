@@ -37,6 +37,7 @@ from dharm.kernels._jit import njit
 from dharm.kernels.chain import _jacobian_into
 from dharm.kernels.defaults import GRADIENT_GAIN, P_ON, SPEED_SHARE
 from dharm.kernels.ik import N_STATS, _solve_verified
+from dharm.kernels.ik_options import IK_OPTIONS
 from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
 from dharm.kernels.measures import axis_cos, worst_pair  # noqa: F401  (worst_pair re-exported)
 
@@ -280,7 +281,15 @@ def nullspace_path(F, types, T, q0, qlim, step_max, pairs, p_on, alpha, beta, ga
     grad = np.empty(n)
     dq = np.empty(n)
     blocked = np.zeros(n, dtype=np.bool_)
-    w = np.ones(6)
+    opts = np.zeros(1, dtype=IK_OPTIONS)
+    o = opts[0]
+    o.tol_pos = tol
+    o.tol_rot = tol
+    o.reach = np.inf
+    o.max_iterations = 50
+    o.joint_limits = True
+    for r in range(6):
+        o.weights[r] = 1.0
     q = q0.copy()
     for k in range(N):
         if k > 0:
@@ -289,9 +298,7 @@ def nullspace_path(F, types, T, q0, qlim, step_max, pairs, p_on, alpha, beta, ga
                 descend(J, blocked, grad, step_max, gain, dq, M)
                 for i in range(n):
                     q[i] = min(max(q[i] + dq[i], qlim[i, 0]), qlim[i, 1])
-        _solve_verified(
-            F, types, T[k], q, qlim, w, tol, tol, 50, 0, True, np.uint64(0), np.inf, Q[k], st[k]
-        )
+        _solve_verified(F, types, qlim, o, T[k], q, Q[k], st[k])
         for i in range(n):
             q[i] = Q[k, i]
     return Q, st

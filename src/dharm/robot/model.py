@@ -330,11 +330,8 @@ class Robot:
         `q0` (n,) or (..., n): default mid-limits. `warm_start`: a `dharm.learn.LearnedIK`.
         Returns: IKResult (arrays for a stack), success verified by FK and the limits.
         """
-        from dharm.ik.front import options_of, solver_for
-
-        o = options_of(tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed,
-                       max_iterations, time_budget, method)
-        return solver_for(self, o).solve(T, q0, warm_start=warm_start)
+        return calls.ik(self, T, q0, warm_start, tol_pos, tol_rot, mask, weights, joint_limits,
+                        restarts, seed, max_iterations, time_budget, method)
 
     def ik_solver(self, **options):
         """Return a reusable `dharm.ik.IKSolver`: ``.solve(T, q0)`` is ``robot.ik(T, q0, **options)``."""
