@@ -127,7 +127,7 @@ def bench_ik_all(key: str, model, label: str, cfg, rep: C.Report) -> None:
     distinct = []
     found, verified = 0, 0
     for S, q, T in zip(sols, Qs, Ts, strict=True):
-        S = np.asarray(S).reshape(-1, model.n)
+        S = getattr(S, "q", S).reshape(-1, model.n)  # an IKSolutions (older dharm: an array)
         if len(S):
             ok, _, _ = recheck(model.fk, S, np.broadcast_to(T, (len(S), 4, 4)), model.qlim)
             verified += bool(ok.all())

@@ -139,6 +139,7 @@ def reference_min_joint(robot, poses, q0, j, arm=(0, 1, 2)) -> tuple[float, str]
         best = math.inf
         for T in poses:
             S = robot.ik_all(T)
+            S = getattr(S, "q", S)  # an IKSolutions (older dharm: a bare array)
             if len(S) == 0:
                 raise RuntimeError("a sample without solution")
             d = np.abs(_wrapped(S[:, arm] - prev)).max(axis=1)

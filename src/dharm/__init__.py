@@ -22,7 +22,7 @@ from dharm.errors import (
     UnknownRobotError,
     URDFError,
 )
-from dharm.ik import IKOptions, IKResult, IKSolver
+from dharm.ik import IKOptions, IKResult, IKSolutions, IKSolver
 from dharm.io.files import load, save
 from dharm.models import list_models
 from dharm.robot import Robot
@@ -102,6 +102,7 @@ __all__ = [
     "ik",
     "IKOptions",
     "IKResult",
+    "IKSolutions",
     "IKSolver",
     "InputError",
     "io",

@@ -134,26 +134,25 @@ def ik(
 
 
 def _print_all(r, T, q_from, copies, as_json, show, unit) -> None:
-    from dharm.ik.multi import fold_turns
-
-    Q = r.ik_all(T, q_from)
-    distinct, groups = fold_turns(r, Q, q_from)
+    sols = r.ik_all(T, q_from)
+    distinct, groups = sols.distinct, sols.copies
     near = "--from" if q_from is not None else "zero"
     if as_json:
         data = {
             "robot": r.name,
             "unit": unit,
             "nearest_to": near,
+            "solver": sols.solver,
             "solutions": show(distinct).tolist(),
             "copies": [len(g) - 1 for g in groups],
         }
         if copies:
             data["all"] = [show(g).tolist() for g in groups]
         print_json(data)
-    elif not len(Q):
+    elif not len(sols):
         print("no solution inside the limits")
     else:
-        extra = len(Q) - len(distinct)
+        extra = len(sols) - len(distinct)
         folded = (
             f"; {extra} whole-turn copies folded (--copies lists them)"
             if extra and not copies
@@ -168,5 +167,5 @@ def _print_all(r, T, q_from, copies, as_json, show, unit) -> None:
             if copies:
                 for c in show(g[1:]):
                     print("    copy " + " ".join(f"{v: .6f}" for v in c))
-    if not len(Q):
+    if not len(sols):
         raise typer.Exit(1)

@@ -11,6 +11,7 @@ import numpy as np
 from dharm.checks import check_count
 from dharm.errors import InputError, NoClosedFormError
 from dharm.ik.front import solve_ik
+from dharm.ik.result import IKSolutions, solutions
 from dharm.se3 import check_pose
 
 #: Seeds for the numerical search of every solution (plus q_ref).
@@ -21,11 +22,17 @@ DISTINCT = 1e-6
 
 def sort_by_distance(robot, Q, q_ref, weights=None) -> np.ndarray:
     """Return the rows of Q (k, n) sorted by weighted joint distance from q_ref."""
-    if Q.shape[0] == 0 or q_ref is None:
-        return Q
+    return _nearest_first(robot, Q, q_ref, weights)[0]
+
+
+def _nearest_first(robot, Q, q_ref, weights=None) -> tuple[np.ndarray, np.ndarray]:
+    # (rows of Q nearest q_ref first, their distances); weights checked here.
     w = np.ones(robot.n) if weights is None else check_joint_weights(robot, weights)
+    if Q.shape[0] == 0 or q_ref is None:
+        return Q, np.zeros(Q.shape[0])
     d = np.sqrt(((Q - q_ref) ** 2 * w).sum(axis=1))
-    return Q[np.argsort(d, kind="stable")]
+    order = np.argsort(d, kind="stable")
+    return Q[order], d[order]
 
 
 def check_joint_weights(robot, weights) -> np.ndarray:
@@ -55,7 +62,7 @@ def fold_turns(robot, Q, q_ref=None, tol=DISTINCT) -> tuple[np.ndarray, list[np.
     every revolute joint differs by a multiple of 2π and every joint by at most `tol`
     beyond that.
     """
-    Q = np.asarray(Q, dtype=np.float64)
+    Q = np.asarray(getattr(Q, "q", Q), dtype=np.float64)  # an IKSolutions or an array
     if Q.ndim != 2 or Q.shape[1] != robot.n:
         raise InputError(f"Q: expected solutions of shape (k, {robot.n}), got {Q.shape}")
     ref = np.zeros(robot.n) if q_ref is None else robot.check_q(q_ref, name="q_ref")
@@ -82,8 +89,8 @@ def ik_all(
     seed=0,
     free_values=None,
     parameter="q3",
-):
-    """Return every distinct verified solution (k, n) inside the limits for one target T.
+) -> IKSolutions:
+    """Return every distinct verified solution inside the limits for one target T.
 
     `method`: "auto" (closed form when the geometry has one, else search),
     "analytic" (closed form or an error), "numerical" (multi-start search: for
@@ -92,7 +99,13 @@ def ik_all(
     arm angle [rad]); default 72 values. Rows are sorted by joint distance from `q_ref`
     (weighted by `joint_weights`; without `q_ref`, from the zero configuration). Where
     the limits allow more than a turn, the whole-turn copies of a solution are separate
-    rows; `fold_turns` groups them.
+    rows; `fold_turns` (or the result's `fold`) groups them.
+
+    Returns:
+        IKSolutions: ``.q`` (k, n) nearest first, ``.distance``, ``.solver``
+        ("analytic" or "numerical"), ``.residuals``, ``.distinct`` and ``.copies``
+        (whole-turn copies folded). Array use of the result itself still works,
+        deprecated.
     """
     T = check_pose(T, name="T")
     if T.shape != (4, 4):
@@ -114,10 +127,13 @@ def ik_all(
             raise NoClosedFormError(
                 f"{robot.name}: no closed-form family detected for this geometry; use method='numerical'"
             )
+    solver = "analytic"
     if Q is None:
         Q = _search(robot, T, q_ref, seeds, seed)
+        solver = "numerical"
     ref = np.zeros(robot.n) if q_ref is None else q_ref
-    return sort_by_distance(robot, Q, ref, joint_weights)
+    Q, d = _nearest_first(robot, Q, ref, joint_weights)
+    return solutions(robot, Q, d, ref, solver, T)
 
 
 def _search(robot, T, q_ref, seeds, seed) -> np.ndarray:

@@ -340,10 +340,11 @@ class Robot:
 
     def ik_all(self, T, q_ref=None, *, joint_weights=None, method: str = "auto",
                seeds: int = 96, seed: int = 0, free_values=None, parameter: str = "q3"):
-        """Return every distinct verified solution inside the limits, (k, n), nearest q_ref first.
+        """Return every distinct verified solution inside the limits, nearest q_ref first.
 
         Closed form where the arm has one (a 7R S-R-S arm sweeps `parameter` "q3" | "psi"
         over `free_values`), else a search from `seeds` starts; see `dharm.ik.multi.ik_all`.
+        Returns: `dharm.ik.IKSolutions` (``.q`` (k, n), ``.solver``, ``.distinct``, …).
         """
         from dharm.ik.multi import ik_all
         return ik_all(self, T, q_ref, joint_weights=joint_weights, method=method, seeds=seeds,
