@@ -257,7 +257,11 @@ def robot_ik(
         tol_pos, tol_rot, mask, weights, joint_limits, restarts, seed, max_iterations,
         time_budget, method,
     )  # fmt: skip
-    return solver_for(robot, o).solve(T, q0, warm_start=warm_start)
+    entry = _SOLVERS.get(id(robot))  # `solver_for`'s lookup, inline: the common case
+    s = entry[1].get(o) if entry is not None and entry[0]() is robot else None
+    if s is None:
+        s = solver_for(robot, o)
+    return s.solve(T, q0, warm_start=warm_start)
 
 
 def solve_ik(robot, T, q0=None, *, warm_start=None, **options) -> IKResult:

@@ -31,6 +31,8 @@ from dharm.kernels import PARALLEL_IK_FROM
 from dharm.kernels.ik_options import ik_options
 from dharm.se3 import POSE_TOLERANCE
 
+_make = IKResult.make
+
 
 class Numerical(IKMethod):
     """Levenberg–Marquardt over the canonical chain, random restarts inside the limits."""
@@ -73,10 +75,9 @@ class Numerical(IKMethod):
         if o.time_budget is None:
             n = self._n
             out = np.empty(self._width)
-            if self._one(self._chain, self._qlim, self._opts, T, q0, out):
-                # Verified in the kernel; Python floats are cheaper than numpy scalars here.
-                it, restarts, _, pos, rot = out[n : n + 5].tolist()
-                return IKResult.make(out[:n], True, int(it), int(restarts), pos, rot, "", self.name)
+            ok, it, restarts, pos, rot = self._one(self._chain, self._qlim, self._opts, T, q0, out)
+            if ok:  # verified in the kernel
+                return _make(out[:n], True, it, restarts, pos, rot, "", "numerical")
             q, st = out[:n], out[n:]
             deadline = None
         else:

@@ -4,19 +4,36 @@
 (n, 2), the options (`dharm.kernels.ik_options.ik_options`: one record), the target
 and the start; one output row, q then the stats row of `dharm.kernels.ik` (status
 `NON_FINITE` also when T is not a homogeneous transform to ``opts.pose_tol``). It
-returns the verdict (`dharm.kernels.ik._solve_verified`). `direct()` returns its
+returns the verdict (`dharm.kernels.ik._solve_verified`) and a success's figures. `direct()` returns its
 compiled entry, which skips numba's per-call typing of the arguments.
 """
 
 from __future__ import annotations
 
+import numpy as np
+
 from dharm.kernels._jit import njit
-from dharm.kernels.ik import N_STATS, NON_FINITE, S_STATUS, _solve_verified, kinds_of, pose_status
+from dharm.kernels.ik import (
+    N_STATS,
+    NON_FINITE,
+    S_ITERATIONS,
+    S_POS,
+    S_RESTARTS,
+    S_ROT,
+    S_STATUS,
+    _solve_verified,
+    kinds_of,
+    pose_status,
+)
 
 
 @njit(cache=True, reads=("chain", "qlim", "opts", "T", "q0"))
 def solve_one(chain, qlim, opts, T, q0, out):
-    """Solve T (4, 4) from q0 (n,) into out (n + N_STATS,): q, then the stats row; return ok."""
+    """Solve T (4, 4) from q0 (n,) into out (n + N_STATS,): q, then the stats row.
+
+    Returns (ok, iterations, restarts, |Δp| [m], angle [rad]): the verdict and the
+    figures a success reports, so that the caller need not read them from `out`.
+    """
     types = kinds_of(chain)
     n = types.shape[0]
     o = opts[0]
@@ -26,8 +43,10 @@ def solve_one(chain, qlim, opts, T, q0, out):
         for i in range(N_STATS):
             out[n + i] = 0.0
         out[n + S_STATUS] = NON_FINITE
-        return False
-    return _solve_verified(chain, types, qlim, o, T, q0, out[:n], out[n:])
+        return False, np.int64(0), np.int64(0), 0.0, 0.0
+    ok = _solve_verified(chain, types, qlim, o, T, q0, out[:n], out[n:])
+    st = out[n:]
+    return ok, np.int64(st[S_ITERATIONS]), np.int64(st[S_RESTARTS]), st[S_POS], st[S_ROT]
 
 
 def direct():
