@@ -13,7 +13,7 @@ import numpy as np
 from numba import prange
 
 from dharm.kernels._jit import njit
-from dharm.kernels.chain import _fk_into
+from dharm.kernels.chain import _fk_into, kinds
 from dharm.kernels.linalg import cholesky_solve as _cholesky_solve  # noqa: F401 (control)
 from dharm.kernels.linalg import masked_errors as _masked_errors
 from dharm.kernels.linalg import pose_residual
@@ -55,16 +55,6 @@ def _descend(F, types, T, q, qlim, w, tol_pos, tol_rot, max_iter, limits, work):
 # Layout of the stats row every solve returns.
 S_ITERATIONS, S_RESTARTS, S_STATUS, S_POS, S_ROT, S_MPOS, S_MROT, S_INSIDE = range(8)
 N_STATS = 8
-
-
-@njit(cache=True, inline="always")
-def kinds_of(chain):
-    """Return the joint kind codes (n,) int64 of a packed chain (`dharm.kernels.packed`)."""
-    n = chain.shape[0] - 1
-    types = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        types[i] = np.int64(chain[i, 3, 0])
-    return types
 
 
 # Inlined into its one caller, `_solve_verified`: one compiled function fewer.
@@ -220,7 +210,7 @@ def solve_batch(chain, qlim, opts, T, Q0):
     chain: the packed chain; qlim (n, 2); opts: `ik_options(...)` (one record).
     """
     N = T.shape[0]
-    types = kinds_of(chain)
+    types = kinds(chain)
     Q = np.empty((N, types.shape[0]))
     st = np.zeros((N, N_STATS))
     for k in prange(N):
@@ -288,7 +278,7 @@ def solve_path(chain, qlim, opts, T, q0):
     next sample starts from it.
     """
     N = T.shape[0]
-    types = kinds_of(chain)
+    types = kinds(chain)
     n = types.shape[0]
     o = opts[0]
     Q = np.empty((N, n))

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from dharm.kernels._jit import njit
+from dharm.kernels.chain import kinds
 from dharm.kernels.ik import (
     N_STATS,
     NON_FINITE,
@@ -22,7 +23,6 @@ from dharm.kernels.ik import (
     S_ROT,
     S_STATUS,
     _solve_verified,
-    kinds_of,
     pose_status,
 )
 
@@ -34,7 +34,7 @@ def solve_one(chain, qlim, opts, T, q0, out):
     Returns (ok, iterations, restarts, |Δp| [m], angle [rad]): the verdict and the
     figures a success reports, so that the caller need not read them from `out`.
     """
-    types = kinds_of(chain)
+    types = kinds(chain)
     n = types.shape[0]
     o = opts[0]
     if pose_status(T, o.pose_tol) != 0:

@@ -133,16 +133,3 @@ def run(robot, q, what: int, out=None, tail: tuple = ()) -> np.ndarray:
     flat = np.ascontiguousarray(a.reshape(-1, robot.n))
     _blocks(len(flat))(chain, flat, what, res.reshape(len(flat), math.prod(tail)))
     return res
-
-
-def ik(robot, T, q0, warm_start, *options):  # noqa: F811 (rebound below)
-    """`Robot.ik`'s body: `dharm.ik.front.robot_ik`, bound here on first use.
-
-    The facade's lazy import, done once: an import statement in every call cost more
-    than a sixth of a solve that converges at once.
-    """
-    global ik
-    from dharm.ik.front import robot_ik
-
-    ik = robot_ik
-    return robot_ik(robot, T, q0, warm_start, *options)

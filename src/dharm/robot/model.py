@@ -20,6 +20,7 @@ __all__ = ["Robot"]
 _ndarray = np.ndarray
 _empty = np.empty
 _F64 = np.dtype(np.float64)
+_IK = [None]  # `dharm.ik.front.robot_ik`, bound by the first `Robot.ik`
 _POSE = (4, 4)
 _WORLD = "world"
 _TOOL = "tool"
@@ -330,8 +331,11 @@ class Robot:
         `q0` (n,) or (..., n): default mid-limits. `warm_start`: a `dharm.learn.LearnedIK`.
         Returns: IKResult (arrays for a stack), success verified by FK and the limits.
         """
-        return calls.ik(self, T, q0, warm_start, tol_pos, tol_rot, mask, weights, joint_limits,
-                        restarts, seed, max_iterations, time_budget, method)
+        if _IK[0] is None:  # the facade's lazy import, once (one per call cost ~1 µs)
+            from dharm.ik.front import robot_ik
+            _IK[0] = robot_ik
+        return _IK[0](self, T, q0, warm_start, tol_pos, tol_rot, mask, weights, joint_limits,
+                      restarts, seed, max_iterations, time_budget, method)
 
     def ik_solver(self, **options):
         """Return a reusable `dharm.ik.IKSolver`: ``.solve(T, q0)`` is ``robot.ik(T, q0, **options)``."""
