@@ -77,16 +77,9 @@ def _usable_here() -> str:
     """Return why the shipped kernels cannot serve this checkout and machine ('' if they can)."""
     if not (SHIPPED / _prebuilt.MANIFEST).exists():
         return "no prebuilt kernels shipped"
-    m = _manifest()
-    if m["digest"] != _prebuilt.digest():
-        return "the shipped kernels are stale (test_the_shipped_kernels_match_the_sources fails)"
-    if m["versions"] != _prebuilt.versions():
-        return f"built with {m['versions']}, this is {_prebuilt.versions()}"
     from numba.core.registry import cpu_target
 
-    if tuple(m["magic"]) != cpu_target.target_context.codegen().magic_tuple():
-        return f"built for CPU {m['magic'][1]}, another kind than this one"
-    return ""
+    return _prebuilt.mismatch(_manifest(), cpu_target.target_context.codegen().magic_tuple())
 
 
 needs_tier = pytest.mark.skipif(bool(_usable_here()), reason=_usable_here() or "usable")
@@ -98,7 +91,6 @@ def _panda_fk(q) -> np.ndarray:
     return r.base @ reduce(np.matmul, r.link_transforms(np.asarray(q))) @ r.tool
 
 
-@pytest.mark.skipif(not (SHIPPED / _prebuilt.MANIFEST).exists(), reason="not built yet")
 def test_the_shipped_kernels_match_the_sources():
     # Fails when a kernel file changed and the prebuilt folder was not rebuilt
     # (`tools/build-prebuilt`): then the tier is ignored and first runs compile again.
@@ -187,7 +179,6 @@ def test_prebuilt_off_compiles(tmp_path):
     np.testing.assert_allclose(json.loads(proc.stdout), _small_expected(), atol=1e-12)
 
 
-@pytest.mark.skipif(not (SHIPPED / _prebuilt.MANIFEST).exists(), reason="nothing shipped")
 def test_a_damaged_prebuilt_file_is_ignored_and_never_touched(tmp_path):
     copy = tmp_path / "prebuilt"
     shutil.copytree(SHIPPED, copy)
@@ -195,7 +186,11 @@ def test_a_damaged_prebuilt_file_is_ignored_and_never_touched(tmp_path):
     assert damaged
     for p in damaged:  # a truncated index, as a broken download would leave it
         p.write_bytes(p.read_bytes()[: p.stat().st_size // 3])
-    before = {p: p.read_bytes() for p in copy.rglob("*")}
+
+    def files() -> dict:
+        return {p: p.read_bytes() for p in copy.rglob("*") if p.is_file()}
+
+    before = files()
     # The copy must be usable apart from the damage: same digest as these sources.
     m = _manifest(copy)
     m["digest"], m["versions"] = _prebuilt.digest(), _prebuilt.versions()
@@ -211,4 +206,4 @@ def test_a_damaged_prebuilt_file_is_ignored_and_never_touched(tmp_path):
     tier_lines = [line for line in err.splitlines() if "prebuilt" in line]
     assert len(tier_lines) == 1 and "could not be read" in tier_lines[0], err
     np.testing.assert_allclose(json.loads(proc.stdout), _small_expected(), atol=1e-12)
-    assert {p: p.read_bytes() for p in copy.rglob("*")} == before  # nothing written or removed
+    assert files() == before  # nothing written or removed

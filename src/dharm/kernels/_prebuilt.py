@@ -30,7 +30,19 @@ import sys
 
 from numba.core.caching import IndexDataCacheFile
 
-__all__ = ["FOLDER", "MANIFEST", "building", "digest", "enabled", "folder", "shipped_file"]
+__all__ = [
+    "FOLDER",
+    "MANIFEST",
+    "REQUIRED",
+    "building",
+    "digest",
+    "enabled",
+    "folder",
+    "load",
+    "mismatch",
+    "shipped_file",
+    "versions",
+]
 
 KERNELS = os.path.dirname(os.path.abspath(__file__))
 #: Where the shipped files live.
@@ -67,6 +79,24 @@ def versions() -> dict:
         "numba": numba.__version__,
         "llvmlite": llvmlite.__version__,
     }
+
+
+#: The versions an entry depends on: Python's micro version changes neither its bytecode
+#: nor its C API (and an entry's key holds the hash of its bytecode in any case).
+REQUIRED = ("cache_tag", "numba", "llvmlite")
+
+
+def mismatch(manifest: dict, magic_tuple) -> str:
+    """Return why the tier built as `manifest` says cannot serve here ('' if it can)."""
+    if manifest["digest"] != digest():
+        return "stale: the kernel sources changed since it was built"
+    here = versions()
+    for key in REQUIRED:
+        if manifest["versions"].get(key) != here[key]:
+            return f"built with {key} {manifest['versions'].get(key)}, this is {here[key]}"
+    if tuple(manifest["magic"]) != tuple(magic_tuple):
+        return f"built for CPU {manifest['magic'][1]}, this is {magic_tuple[1]}"
+    return ""
 
 
 def enabled() -> bool:
@@ -149,11 +179,7 @@ def _active(codegen) -> bool:
         try:
             with open(path, encoding="utf-8") as f:
                 m = json.load(f)
-            ok = (
-                m["digest"] == digest()
-                and m["versions"] == versions()
-                and tuple(m["magic"]) == tuple(codegen.magic_tuple())
-            )
+            ok = not mismatch(m, codegen.magic_tuple())
         except FileNotFoundError:
             ok = False
         except Exception as exc:  # noqa: BLE001 - a damaged manifest only costs compiling

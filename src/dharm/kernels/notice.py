@@ -21,11 +21,19 @@ __all__ = ["AFTER", "TYPICAL", "expect", "expect_command", "install", "shown"]
 
 #: Seconds spent compiling before the notice appears [s].
 AFTER = 0.5
-#: How long a `dharm` command's first run usually compiles (CPU seconds on 2 cores,
-#: `benchmarks/bench_startup.py`); other commands and Python use the default.
-TYPICAL = {"check": "usually 30-60 s", "ik": "usually 10-20 s", "info": "usually 5-12 s"}
+#: How long a `dharm` command's first run usually compiles when the shipped kernels
+#: (`dharm.kernels._prebuilt`) cannot serve it: CPU seconds on 2 cores, measured on a
+#: quiet machine by `benchmarks/bench_startup.py` (its DHARM_PREBUILT=0 column: check
+#: 55, ik 27, info 11, measures 7, a Python load + fk + jacobian + ik 20); other
+#: commands and Python use the default.
+TYPICAL = {
+    "check": "usually 45-60 s",
+    "ik": "usually 20-30 s",
+    "info": "usually 8-12 s",
+    "measures": "usually 5-8 s",
+}
 
-_hint = "usually 5-10 s"
+_hint = "usually 5-20 s"
 _lock = threading.Lock()
 _state = {"installed": False, "shown": False, "depth": 0, "spent": 0.0, "t0": 0.0}
 _timer: list = [None]
