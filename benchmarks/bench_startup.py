@@ -1,19 +1,23 @@
-"""Start-up cost of dharm's commands: cold (nothing compiled yet) and warm (from the cache).
+"""Start-up cost of dharm's commands: cold (nothing in the user's cache) and warm.
 
 Protocol (BENCHMARK.md, "Start-up"): each command runs in a fresh process. Cold: numba's
-kernel cache (``NUMBA_CACHE_DIR``) is a new empty folder for every run, so every kernel
-the command needs is compiled. Warm: the same commands again on the cache the cold run
+kernel cache (``NUMBA_CACHE_DIR``) is a new empty folder for every run. Two cold figures:
+with the prebuilt tier (the kernels shipped in ``dharm/kernels/prebuilt``: a user's first
+run on a machine like the build machine) and with ``DHARM_PREBUILT=0``, where every
+kernel the command needs is compiled (a user on another CPU kind, Python or numba, or
+after a kernel changed). Warm: the same commands again on the cache the compiling run
 filled. Figures: CPU seconds of the child (user + system, from ``getrusage``) — other
 processes on a shared machine inflate wall time, much less CPU time — and wall seconds.
 dharm's Python bytecode is compiled before timing (a cold row measures compiling
 kernels, not Python's .pyc files). The copy of dharm measured
-is the one this interpreter imports. A cold run should print the compile notice on
-stderr and a warm one must not: the `notice` column says what was seen.
+is the one this interpreter imports. A compiling run should print the compile notice on
+stderr; a warm run and a cold one served by the prebuilt tier must not: the `notice`
+column says what was seen.
 
     python benchmarks/bench_startup.py [--quick] [--cold N] [--warm N] [--commands check,ik,...]
     python benchmarks/bench_startup.py --phases [--commands ...]   # where cold compiling goes
 
-``--phases`` adds one cold run per command inside ``_compile_phases.py``: CPU seconds per
+``--phases`` adds one compiling run (``DHARM_PREBUILT=0``) per command inside ``_compile_phases.py``: CPU seconds per
 numba phase (typing, lowering, LLVM's passes, machine code, cache write) and the kernels
 that cost most (exclusive of the kernels they compile).
 """
@@ -68,6 +72,24 @@ def run(argv, env) -> tuple[float, float, bool]:
     return cpu, wall, NOTICE in proc.stderr
 
 
+def _prebuilt_state() -> str:
+    """Say whether the shipped kernels can serve these sources on this machine."""
+    import json
+
+    from numba.core.registry import cpu_target
+
+    from dharm.kernels import _prebuilt
+
+    path = Path(_prebuilt.FOLDER) / _prebuilt.MANIFEST
+    if not path.exists():
+        return "none shipped (every cold run compiles)"
+    m = json.loads(path.read_text(encoding="utf-8"))
+    why = _prebuilt.mismatch(m, cpu_target.target_context.codegen().magic_tuple())
+    if why:
+        return f"not used ({why}): the cold runs compile"
+    return f"usable ({m['entries']} entries, {m['bytes'] / 1e6:.1f} MB, CPU {m['magic'][1]})"
+
+
 def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
     import dharm
 
@@ -77,19 +99,27 @@ def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
     try:
         env = C.clean_env(PYTHONPATH=src)
         env.pop("PYTHONDONTWRITEBYTECODE", None)
-        env.pop("DHARM_COMPILE_NOTICE", None)
+        for k in ("DHARM_COMPILE_NOTICE", "DHARM_PREBUILT", "DHARM_PREBUILT_DIR"):
+            env.pop(k, None)
+        prebuilt = _prebuilt_state()
+        rep.note(f"prebuilt tier: {prebuilt}")
         # Python's own bytecode stays where Python keeps it (the installed packages' is
         # there already); dharm's is compiled once here, so a cold row measures numba.
         subprocess.run([python, "-m", "compileall", "-q", str(src / "dharm")], env=env)
         for name in names:
             argv, limit = COMMANDS[name]
             argv = [python, *argv]
-            cold, warm = [], []
+            cold, comp, warm = [], [], []
             for i in range(cold_runs):
-                cache = tmp / f"cache-{name}-{i}"
-                e = dict(env, NUMBA_CACHE_DIR=str(cache))
+                e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"prebuilt-{name}-{i}"))
                 rep.status(f"{name}: cold run {i + 1}/{cold_runs} (load {os.getloadavg()[0]:.1f})")
                 cold.append(run(argv, e))
+                cache = tmp / f"cache-{name}-{i}"
+                e = dict(env, NUMBA_CACHE_DIR=str(cache), DHARM_PREBUILT="0")
+                rep.status(
+                    f"{name}: compiling run {i + 1}/{cold_runs} (load {os.getloadavg()[0]:.1f})"
+                )
+                comp.append(run(argv, e))
             e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"cache-{name}-0"))
             for i in range(warm_runs):
                 rep.status(f"{name}: warm run {i + 1}/{warm_runs}")
@@ -111,6 +141,10 @@ def bench(rep: C.Report, names, cold_runs: int, warm_runs: int) -> None:
                 per_repeat=1,
                 cold_cpu_s=cpu,
                 cold_wall_s=statistics.median(w for _, w, _ in cold),
+                compile_cpu_s=statistics.median(c for c, _, _ in comp),
+                compile_wall_s=statistics.median(w for _, w, _ in comp),
+                notice_compile=all(n for _, _, n in comp),
+                prebuilt=prebuilt,
                 warm_cpu_s=statistics.median(c for c, _, _ in warm) if warm else None,
                 warm_wall_s=statistics.median(w for _, w, _ in warm) if warm else None,
                 notice_cold=all(n for _, _, n in cold),
@@ -157,7 +191,7 @@ def phases(rep: C.Report, names) -> None:
         for name in names:
             argv, _ = COMMANDS[name]
             out = tmp / f"{name}.json"
-            e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"cache-{name}"))
+            e = dict(env, NUMBA_CACHE_DIR=str(tmp / f"cache-{name}"), DHARM_PREBUILT="0")
             rep.status(f"{name}: cold run with compile phases (load {os.getloadavg()[0]:.1f})")
             subprocess.run(
                 [python, str(here / "_compile_phases.py"), str(out), *argv],
@@ -211,20 +245,26 @@ def print_table(rep: C.Report) -> None:
     def f(x):
         return "—" if x is None else f"{x:.2f}"
 
+    def said(x: bool) -> str:
+        return "yes" if x else "no"
+
     rep.table(
-        "Start-up [s] — cold: empty kernel cache; warm: the cache the cold run filled",
+        "Start-up [s] — cold: empty user cache, with the prebuilt tier and with "
+        "DHARM_PREBUILT=0 (compiling); warm: the cache the compiling run filled",
         [r for r in rep.rows if r["bench"] == "startup"],
         [
             ("command", lambda r: r["case"], "left"),
             ("cold CPU", lambda r: f(r["cold_cpu_s"]), "right"),
             ("cold wall", lambda r: f(r["cold_wall_s"]), "right"),
+            ("compiling CPU", lambda r: f(r["compile_cpu_s"]), "right"),
+            ("compiling wall", lambda r: f(r["compile_wall_s"]), "right"),
             ("warm CPU", lambda r: f(r.get("warm_cpu_s")), "right"),
             ("warm wall", lambda r: f(r.get("warm_wall_s")), "right"),
             ("runs", lambda r: str(r["repeats"]), "right"),
             (
-                "notice cold/warm",
-                lambda r: (
-                    f"{'yes' if r['notice_cold'] else 'NO'}/{'YES' if r['notice_warm'] else 'no'}"
+                "notice cold/compiling/warm",
+                lambda r: "/".join(
+                    said(r[k]) for k in ("notice_cold", "notice_compile", "notice_warm")
                 ),
                 "left",
             ),
