@@ -119,67 +119,58 @@ def _nearest_batch(family, p, types, T, Q0):
     return out
 
 
-# A constant family inlined into each entry point: one family's code per compiled
-# solver, compiled only for the arms that use it. `solve` and `solve_batch` pick.
-
-
-@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_spherical_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve(SPHERICAL_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_batch_spherical_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve_batch(SPHERICAL_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_ur_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve(UR_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_batch_ur_6r(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve_batch(UR_6R, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_srs_7r_q3(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve(SRS_7R_Q3, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_batch_srs_7r_q3(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve_batch(SRS_7R_Q3, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_srs_7r_psi(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve(SRS_7R_PSI, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-@njit(cache=True, parallel=True, reads=("F", "types", "geo", "qlim", "T", "free", "q_ref"))
-def _solve_batch_srs_7r_psi(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
-    return _solve_batch(SRS_7R_PSI, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-_SOLVE = {
-    SPHERICAL_6R: _solve_spherical_6r,
-    UR_6R: _solve_ur_6r,
-    SRS_7R_Q3: _solve_srs_7r_q3,
-    SRS_7R_PSI: _solve_srs_7r_psi,
+# The compiled entry points, one set per family: each closes over its constant family, so
+# numba inlines `_solve`/`_solve_batch`/`_nearest_one` with only that family's code, and
+# compiles a family only for the arms that use it. Made lazily, on a family's first use.
+_NAMES = {
+    SPHERICAL_6R: "spherical_6r",
+    UR_6R: "ur_6r",
+    SRS_7R_Q3: "srs_7r_q3",
+    SRS_7R_PSI: "srs_7r_psi",
 }
-_SOLVE_BATCH = {
-    SPHERICAL_6R: _solve_batch_spherical_6r,
-    UR_6R: _solve_batch_ur_6r,
-    SRS_7R_Q3: _solve_batch_srs_7r_q3,
-    SRS_7R_PSI: _solve_batch_srs_7r_psi,
-}
-# Thread-free twins (the same results) for stacks below `dharm.kernels.PARALLEL_IK_FROM`.
 _READS = ("F", "types", "geo", "qlim", "T", "free", "q_ref")
-_SOLVE_BATCH_SERIAL = {
-    c: njit(cache=True, reads=_READS)(f.py_func) for c, f in _SOLVE_BATCH.items()
-}
+_NR = ("p", "types", "T", "q0")
+_NRB = ("p", "types", "T", "Q0")
+_MADE: dict = {}
+
+
+def _named(f, what, family):
+    # A distinct name per family: numba names the cache files after it (`solvers._solve_ur_6r`).
+    f.__name__ = f"_{what}_{_NAMES[family]}"
+    f.__qualname__ = f.__name__
+    return f
+
+
+def _entries(family):
+    """Return the compiled entries of one family (dict: what → kernel), made once."""
+    if family in _MADE:
+        return _MADE[family]
+
+    def one(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+        return _solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+    def batch(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
+        return _solve_batch(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+
+    def nearest_one(p, types, T, q0, out):
+        _nearest_one(family, p, types, T, q0, out)
+
+    def nearest_batch(p, types, T, Q0):
+        return _nearest_batch(family, p, types, T, Q0)
+
+    batch = _named(batch, "solve_batch", family)
+    nearest_batch = _named(nearest_batch, "nearest_batch", family)
+    made = {
+        "solve": njit(reads=_READS)(_named(one, "solve", family)),
+        "solve_batch": njit(parallel=True, reads=_READS)(batch),
+        # Thread-free twins (the same results) for stacks below `PARALLEL_IK_FROM`.
+        "solve_batch_serial": njit(reads=_READS)(batch),
+        "nearest_one": njit(reads=_NR)(_named(nearest_one, "nearest_one", family)),
+        "nearest_batch": njit(parallel=True, reads=_NRB)(nearest_batch),
+        "nearest_batch_serial": njit(reads=_NRB)(nearest_batch),
+    }
+    _MADE[family] = made
+    return made
 
 
 def solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
@@ -187,7 +178,7 @@ def solve(family, F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup):
 
     See `_solve`; `family` picks the compiled solver of that family.
     """
-    return _SOLVE[family](F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
+    return _entries(family)["solve"](F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
 
 
 def solve_batch(
@@ -197,40 +188,8 @@ def solve_batch(
 
     See `_solve_batch`; `parallel=False` runs the thread-free twin (the same results).
     """
-    kernels = _SOLVE_BATCH if parallel else _SOLVE_BATCH_SERIAL
-    return kernels[family](F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
-
-
-# --------------------------------------------------------------------------- nearest q0
-_NR = ("p", "types", "T", "q0")
-_NRB = ("p", "types", "T", "Q0")
-
-
-@njit(cache=True, reads=_NR)
-def _nearest_one_spherical_6r(p, types, T, q0, out):
-    _nearest_one(SPHERICAL_6R, p, types, T, q0, out)
-
-
-@njit(cache=True, reads=_NR)
-def _nearest_one_ur_6r(p, types, T, q0, out):
-    _nearest_one(UR_6R, p, types, T, q0, out)
-
-
-@njit(cache=True, parallel=True, reads=_NRB)
-def _nearest_batch_spherical_6r(p, types, T, Q0):
-    return _nearest_batch(SPHERICAL_6R, p, types, T, Q0)
-
-
-@njit(cache=True, parallel=True, reads=_NRB)
-def _nearest_batch_ur_6r(p, types, T, Q0):
-    return _nearest_batch(UR_6R, p, types, T, Q0)
-
-
-_NEAREST_ONE = {SPHERICAL_6R: _nearest_one_spherical_6r, UR_6R: _nearest_one_ur_6r}
-_NEAREST_BATCH = {SPHERICAL_6R: _nearest_batch_spherical_6r, UR_6R: _nearest_batch_ur_6r}
-_NEAREST_BATCH_SERIAL = {
-    c: njit(cache=True, reads=_NRB)(f.py_func) for c, f in _NEAREST_BATCH.items()
-}
+    kernel = _entries(family)["solve_batch" if parallel else "solve_batch_serial"]
+    return kernel(F, types, geo, qlim, T, free, q_ref, tol_pos, tol_rot, dedup)
 
 
 def nearest_solver(family):
@@ -239,10 +198,13 @@ def nearest_solver(family):
     Writes into out (n + N_STATS,) the solution nearest q0 (n,) inside the limits and its
     stats row (see `_nearest_one`); p from `pack`.
     """
-    return _NEAREST_ONE[family]
+    if family not in (SPHERICAL_6R, UR_6R):  # the 7R families have a free parameter
+        raise KeyError(family)
+    return _entries(family)["nearest_one"]
 
 
 def nearest_batch(family, p, types, T, Q0, *, parallel=True):
     """Return out (N, n + N_STATS): `nearest_solver`'s row for each target T (N, 4, 4), Q0 (N, n)."""
-    kernels = _NEAREST_BATCH if parallel else _NEAREST_BATCH_SERIAL
-    return kernels[family](p, types, T, Q0)
+    nearest_solver(family)  # a 6-axis family
+    kernel = _entries(family)["nearest_batch" if parallel else "nearest_batch_serial"]
+    return kernel(p, types, T, Q0)
