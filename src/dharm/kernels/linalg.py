@@ -11,7 +11,8 @@
 - **Cholesky**: `cholesky` factors a symmetric positive definite n × n matrix in
   place, `substitute` solves with the factor, `cholesky_solve` does both, and
   `damped_solve` solves the damped normal equations (Jw Jwᵀ + λ² I) y = b of a
-  weighted Jacobian Jw = W^½ J with some columns blocked.
+  weighted Jacobian Jw = W^½ J with some columns blocked, whose normal matrix Jw Jwᵀ
+  `gram` forms.
 - **Pose residual**: `pose_residual` the error e = [p* − p; log(R* Rᵀ)] between a
   target pose and a reached one, `masked_errors` its position and rotation norms over
   the axes a task weights.
@@ -32,6 +33,7 @@ __all__ = [
     "cholesky",
     "cholesky_solve",
     "damped_solve",
+    "gram",
     "jacobi",
     "jacobi_lanes",
     "masked_errors",
@@ -71,6 +73,21 @@ def _rotation(a, b, g, floor2):
 
 
 @njit(cache=True)
+def _row_norms(W, p, L, sig2):
+    # Squared norms of the rows of W[:p, :L] into sig2; return (their sum, the largest).
+    total = 0.0
+    top = 0.0
+    for i in range(p):
+        a = 0.0
+        for k in range(L):
+            a += W[i, k] * W[i, k]
+        sig2[i] = a
+        total += a
+        top = max(top, a)
+    return total, top
+
+
+@njit(cache=True)
 def jacobi(W, p, L, sig2, Q, accumulate):
     """Orthogonalise the p rows of W[:p, :L] in place (one-sided Jacobi); return σ_max².
 
@@ -78,14 +95,7 @@ def jacobi(W, p, L, sig2, Q, accumulate):
     particular order). With `accumulate`, Q (p, p) receives the rotation applied
     (W_after = Q · W_before, Q orthogonal); otherwise Q is not touched (pass any array).
     """
-    floor2 = 0.0
-    for i in range(p):
-        a = 0.0
-        for k in range(L):
-            a += W[i, k] * W[i, k]
-        sig2[i] = a
-        floor2 += a
-    floor2 *= FLOOR2
+    floor2 = FLOOR2 * _row_norms(W, p, L, sig2)[0]
     if accumulate:
         for i in range(p):
             for k in range(p):
@@ -125,14 +135,7 @@ def jacobi(W, p, L, sig2, Q, accumulate):
         if not busy:
             break
     # Final norms recomputed from the vectors, not the running updates.
-    top = 0.0
-    for i in range(p):
-        a = 0.0
-        for k in range(L):
-            a += W[i, k] * W[i, k]
-        sig2[i] = a
-        top = max(top, a)
-    return top
+    return _row_norms(W, p, L, sig2)[1]
 
 
 @njit(cache=True)
@@ -144,13 +147,9 @@ def jacobi_lanes(W, p, L, sig2):
     roots of different configurations overlap. All-zero lanes are skipped by the rule.
     """
     K = W.shape[2]
+    _lane_norms(W, p, L, sig2)
     floor2 = np.zeros(K)
     for i in range(p):
-        for lane in range(K):
-            sig2[i, lane] = 0.0
-        for k in range(L):
-            for lane in range(K):
-                sig2[i, lane] += W[i, k, lane] * W[i, k, lane]
         for lane in range(K):
             floor2[lane] += sig2[i, lane]
     for lane in range(K):
@@ -188,6 +187,13 @@ def jacobi_lanes(W, p, L, sig2):
         if not busy:
             break
     # Final norms recomputed from the vectors, not the running updates.
+    _lane_norms(W, p, L, sig2)
+
+
+@njit(cache=True)
+def _lane_norms(W, p, L, sig2):
+    # Squared norms of the rows of each lane of W[:p, :L, :] into sig2 (p, K).
+    K = W.shape[2]
     for i in range(p):
         for lane in range(K):
             sig2[i, lane] = 0.0
@@ -250,7 +256,21 @@ def damped_solve(J, sw, blocked, b, lam2, y, M):
     Jw = diag(sw) J (6, n) with the columns of the blocked joints (n,) removed; lam2 is
     λ² [units of J²]; M (6, 6) is scratch (it receives the factor).
     """
+    gram(J, sw, blocked, M)
+    for r in range(6):
+        M[r, r] += lam2
+    return cholesky_solve(M, b, 6, y)
+
+
+@njit(cache=True)
+def gram(J, sw, blocked, M):
+    """Write Jw Jwᵀ into the lower triangle of M (6, 6); return its trace.
+
+    Jw = diag(sw) J (6, n) with the columns of the blocked joints (n,) removed: the
+    normal matrix of `damped_solve` and of the null-space projector.
+    """
     n = J.shape[1]
+    tr = 0.0
     for r in range(6):
         for c in range(r + 1):
             s = 0.0
@@ -258,8 +278,8 @@ def damped_solve(J, sw, blocked, b, lam2, y, M):
                 if not blocked[k]:
                     s += J[r, k] * J[c, k]
             M[r, c] = sw[r] * sw[c] * s
-        M[r, r] += lam2
-    return cholesky_solve(M, b, 6, y)
+        tr += M[r, r]
+    return tr
 
 
 @njit(cache=True, reads=("T", "A"))

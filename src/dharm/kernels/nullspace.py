@@ -39,6 +39,7 @@ from dharm.kernels.defaults import GRADIENT_GAIN, P_ON, SPEED_SHARE
 from dharm.kernels.ik import N_STATS, _solve_verified
 from dharm.kernels.ik_options import IK_OPTIONS
 from dharm.kernels.linalg import cholesky_solve as _cholesky_solve
+from dharm.kernels.linalg import gram
 from dharm.kernels.measures import axis_cos, worst_pair  # noqa: F401  (worst_pair re-exported)
 
 __all__ = [
@@ -61,6 +62,7 @@ _EPS = 1e-9  # regularises 1 − c² in the barrier and J Jᵀ in the manipulabi
 # Ridge of the projector's J Jᵀ, relative to its trace: singular values below about
 # 3e-7·‖J‖ count as zero, and the projection is exact to rounding above that.
 _RIDGE = 1e-13
+_ONES6 = np.ones(6)  # unweighted rows for `linalg.gram`
 
 
 @njit(cache=True)
@@ -122,17 +124,7 @@ def alignment_gradient(J, types, pairs, p_on, grad):
 @njit(cache=True)
 def _gram_solve(J, blocked, b, y, M, ridge):
     # y = (J_f J_fᵀ + ridge·tr I)⁻¹ b, J_f = J without the blocked columns; M (6, 6) scratch.
-    n = J.shape[1]
-    tr = 0.0
-    for r in range(6):
-        for c in range(r + 1):
-            s = 0.0
-            for k in range(n):
-                if not blocked[k]:
-                    s += J[r, k] * J[c, k]
-            M[r, c] = s
-            M[c, r] = s
-        tr += M[r, r]
+    tr = gram(J, _ONES6, blocked, M)
     for r in range(6):
         M[r, r] += ridge * tr + 1e-300
     return _cholesky_solve(M, b, 6, y)
