@@ -12,21 +12,18 @@ import numpy as np
 from dharm.kernels._jit import njit
 from dharm.kernels.closed_form.subproblems import (
     G_SCALE,
-    _add,
     _euler,
     _first_joint,
     _joint2_frame,
     _mm,
     _mrz,
-    _mt,
-    _mv,
     _planar,
     _put,
     _rot,
     _sub,
     _tm,
-    _trans,
     _tv,
+    _wrist_point,
 )
 
 
@@ -38,15 +35,7 @@ def spherical_6r(F, geo, T, q_ref, raw, flags):
     p4 in joint 4's frame (before its motion). raw (≥ 8, 6), flags (≥ 8,).
     """
     scale = geo[G_SCALE]
-    c_tool = (geo[1], geo[2], geo[3])
-    p4 = (geo[4], geo[5], geo[6])
-    RT = _rot(T)
-    c = _add(_mv(RT, c_tool), _trans(T))
-    R2, t2 = _rot(F[2]), _trans(F[2])
-    R3 = _rot(F[3])
-    P3 = _add(_mv(R3, p4), _trans(F[3]))
-    k = t2[2] + R2[8] * P3[2]
-    RTe = _mt(RT, _rot(F[6]))  # R(T · F_6⁻¹)
+    c, R2, t2, R3, P3, k, RTe = _wrist_point(F, geo, T)  # c: the wrist centre
     R4, R5 = _rot(F[4]), _rot(F[5])
     n1, q1a, q1b, f1 = _first_joint(F, c, k, scale, q_ref[0])
     m = 0

@@ -328,6 +328,24 @@ def _joint2_frame(F, q1):
 
 
 @njit(cache=True)
+def _wrist_point(F, geo, T):
+    """What both 6R families read first from the chain, geo and the target T.
+
+    geo[1:4] is a wrist point in the tool frame, geo[4:7] a point of axis 4 in joint 4's
+    frame (before its motion). Returns (the wrist point in the base frame, R and t
+    of F_2, R of F_3, the axis-4 point in joint 3's frame, its coordinate along joint 2's
+    axis, R(T · F_6⁻¹)).
+    """
+    RT = _rot(T)
+    p = _add(_mv(RT, (geo[1], geo[2], geo[3])), _trans(T))
+    R2, t2 = _rot(F[2]), _trans(F[2])
+    R3 = _rot(F[3])
+    P3 = _add(_mv(R3, (geo[4], geo[5], geo[6])), _trans(F[3]))
+    k = t2[2] + R2[8] * P3[2]
+    return p, R2, t2, R3, P3, k, _mt(RT, _rot(F[6]))
+
+
+@njit(cache=True)
 def _put(raw, flags, m, q, f):
     n = raw.shape[1]
     for j in range(n):

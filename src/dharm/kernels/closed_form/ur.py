@@ -12,7 +12,6 @@ import numpy as np
 from dharm.kernels._jit import njit
 from dharm.kernels.closed_form.subproblems import (
     G_SCALE,
-    _add,
     _euler,
     _first_joint,
     _joint2_frame,
@@ -27,8 +26,8 @@ from dharm.kernels.closed_form.subproblems import (
     _rzv,
     _sub,
     _tm,
-    _trans,
     _tv,
+    _wrist_point,
     _zangle,
 )
 
@@ -47,23 +46,15 @@ def ur_6r(F, geo, T, q_ref, raw, flags):
     frame, X (a point on axis 4) in joint 4's frame, Y − X in joint 5's frame.
     """
     scale = geo[G_SCALE]
-    y_tool = (geo[1], geo[2], geo[3])
-    p4 = (geo[4], geo[5], geo[6])
     delta5 = (geo[7], geo[8], geo[9])
-    RT = _rot(T)
-    Y = _add(_mv(RT, y_tool), _trans(T))
-    R2, t2 = _rot(F[2]), _trans(F[2])
-    R3 = _rot(F[3])
+    Y, R2, t2, R3, P3, kX, RTe = _wrist_point(F, geo, T)
     R4, R5 = _rot(F[4]), _rot(F[5])
-    P3 = _add(_mv(R3, p4), _trans(F[3]))
-    kX = t2[2] + R2[8] * P3[2]
     # Rz(q2) R2 Rz(q3) R3 Rz(q4) = Rz(φ) · S, S = I or Rx(π) = diag(1, −1, −1).
     sgn = _flip(R2) * _flip(R3)
     S = (1.0, 0.0, 0.0, 0.0, sgn, 0.0, 0.0, 0.0, sgn)
     SR4 = _mm(S, R4)
     d_local = _mv(SR4, delta5)  # Y − X in joint 2's frame, before Rz(φ)
     kY = kX + d_local[2]
-    RTe = _mt(RT, _rot(F[6]))
     phi_ref = _zangle(_mt(_mrz(_mm(_mrz(_rzm(q_ref[1], R2), q_ref[2]), R3), q_ref[3]), S))
     n1, q1a, q1b, f1 = _first_joint(F, Y, kY, scale, q_ref[0])
     m = 0
