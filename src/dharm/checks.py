@@ -1,4 +1,4 @@
-"""Edge validation shared by every module: counts and seeds, and values shown in messages.
+"""Edge validation shared by every module: counts, seeds, pairs of numbers, values shown in messages.
 
 Array checks live beside the pose helpers (`dharm.se3.as_real_array`, `check_array`,
 `check_finite`); what is here needs nothing but the standard library, so any layer may
@@ -7,12 +7,13 @@ import it.
 
 from __future__ import annotations
 
+import math
 import numbers
 import reprlib
 
 from dharm.errors import InputError
 
-__all__ = ["MAX_COUNT", "MAX_LENGTH", "check_count", "check_seed", "shown"]
+__all__ = ["MAX_COUNT", "MAX_LENGTH", "check_count", "check_pair", "check_seed", "shown"]
 
 #: Largest link length, offset, base/tool shift or prismatic travel [m]: beyond it no
 #: arm, a typing slip (a 1e308 m link makes every figure overflow to inf or NaN).
@@ -45,3 +46,18 @@ def check_count(value, *, name: str, lo: int = 0) -> int:
 def check_seed(seed, *, name: str = "seed") -> int | None:
     """Return a random seed: None (fresh entropy) or an integer in [0, 2**63)."""
     return None if seed is None else check_count(seed, name=name)
+
+
+def check_pair(value, *, name: str, expected: str) -> tuple[float, float]:
+    """Return `value` as two finite floats, or raise InputError naming `name`.
+
+    expected: what the pair holds, for the message, e.g. "(lower, upper) [rad or m]".
+    Conditions between the two (lower ≤ upper, ≥ 0) are the caller's.
+    """
+    try:
+        a, b = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise InputError(f"{name}: expected {expected}, got {shown(value)}") from None
+    if not (math.isfinite(a) and math.isfinite(b)):
+        raise InputError(f"{name}: expected {expected}, both finite, got ({a}, {b})")
+    return a, b

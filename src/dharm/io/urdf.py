@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dharm.checks import check_pair
 from dharm.errors import InputError, URDFError
 from dharm.io.fields import MAX_LENGTH, MAX_MAGNITUDE, shown, strict_float
 from dharm.io.urdf_tip import default_tip
@@ -171,16 +172,9 @@ def _align_z(a: np.ndarray) -> np.ndarray:
 def _check_default_limits(default_limits):
     if default_limits is None:
         return None
-    try:
-        lo, hi = (float(v) for v in default_limits)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"default_limits: expected (lower, upper) [rad or m], got {shown(default_limits)}"
-        ) from None
-    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
-        raise InputError(
-            f"default_limits: expected finite lower ≤ upper [rad or m], got ({lo}, {hi})"
-        )
+    lo, hi = check_pair(default_limits, name="default_limits", expected="(lower, upper) [rad or m]")
+    if lo > hi:
+        raise InputError(f"default_limits: expected lower ≤ upper [rad or m], got ({lo}, {hi})")
     return lo, hi
 
 

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
+from dharm.checks import check_count, check_pair
 from dharm.errors import InputError
 from dharm.learn.log import read_log
 from dharm.learn.model import atomic_savez
@@ -96,23 +97,13 @@ def load_dataset(path) -> Dataset:
         raise InputError(f"{p}: expected a learned IK data set ({FORMAT}), got {exc!r}") from None
 
 
-def _check_count(value, name: str, lo: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < lo:
-        raise InputError(f"{name}: expected an integer ≥ {lo}, got {value!r}")
-    return int(value)
-
-
 def _check_noise(pose_noise):
     if pose_noise is None:
         return None
-    try:
-        pos, rot = (float(v) for v in pose_noise)
-    except (TypeError, ValueError):
-        raise InputError(
-            f"pose_noise: expected None or (position [m], rotation [rad]), got {pose_noise!r}"
-        ) from None
-    if not (math.isfinite(pos) and math.isfinite(rot) and pos >= 0 and rot >= 0):
-        raise InputError(f"pose_noise: expected two finite numbers ≥ 0, got {pose_noise!r}")
+    what = "None or (position [m], rotation [rad])"
+    pos, rot = check_pair(pose_noise, name="pose_noise", expected=what)
+    if pos < 0 or rot < 0:
+        raise InputError(f"pose_noise: expected two numbers ≥ 0, got {pose_noise!r}")
     return pos, rot
 
 
@@ -224,9 +215,9 @@ def make_dataset(
     ``dask.distributed.Client`` (see `dharm.distributed`): the chunks run on its workers
     and the set is identical to a local run with the same seed.
     """
-    n = _check_count(n, "n", 1)
-    chunk = _check_count(chunk, "chunk", 1)
-    augment = _check_count(augment, "augment", 0)
+    n = check_count(n, name="n", lo=1)
+    chunk = check_count(chunk, name="chunk", lo=1)
+    augment = check_count(augment, name="augment", lo=0)
     noise = _check_noise(pose_noise)
     p_max = _check_fraction(p_max, "p_max")
     if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
@@ -313,9 +304,9 @@ def from_log(
     """
     from scipy.signal import savgol_filter
 
-    lag = _check_count(lag, "lag", 1)
-    window = _check_count(window, "window", 3)
-    polyorder = _check_count(polyorder, "polyorder", 0)
+    lag = check_count(lag, name="lag", lo=1)
+    window = check_count(window, name="window", lo=3)
+    polyorder = check_count(polyorder, name="polyorder", lo=0)
     if window % 2 == 0 or polyorder >= window:
         raise InputError(
             f"window, polyorder: expected an odd window above the order, got {window}, {polyorder}"

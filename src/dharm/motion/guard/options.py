@@ -9,12 +9,12 @@ reads (`dharm.kernels.control.guard`).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from dharm.checks import check_pair
 from dharm.errors import InputError
 from dharm.motion.controllers.options import DAMPING, TASK_WEIGHTS, check_task_weights
 from dharm.motion.guard.step_back import AUTO, STEP_BACK, elbow_index
@@ -104,13 +104,19 @@ class GuardOptions:
         gain_scale = check_positive(self.gain_scale, name="gain_scale", unit="-")
         if gain_scale > 1:
             raise InputError(f"gain_scale: expected a factor in (0, 1], got {gain_scale}")
-        band, factor = _pair(self.hysteresis, "hysteresis", "(P band, σ factor)")
+        band, factor = check_pair(
+            self.hysteresis, name="hysteresis", expected="two numbers (P band, σ factor)"
+        )
         if not (0 <= band < 1 and factor >= 1):
             raise InputError(
                 "hysteresis: expected a P band in [0, 1) and a σ factor ≥ 1, "
                 f"got {self.hysteresis!r}"
             )
-        dist, angle = _pair(self.step_back, "step_back", "(distance [m], elbow angle [rad])")
+        dist, angle = check_pair(
+            self.step_back,
+            name="step_back",
+            expected="two numbers (distance [m], elbow angle [rad])",
+        )
         if dist < 0 or angle < 0:
             raise InputError(
                 f"step_back: expected a distance and an angle ≥ 0, got {self.step_back!r}"
@@ -204,13 +210,3 @@ class Resolved:
     freeze: np.ndarray
     elbow: int | None
     record: np.ndarray
-
-
-def _pair(value, name: str, what: str) -> tuple[float, float]:
-    try:
-        a, b = (float(v) for v in value)
-    except (TypeError, ValueError):
-        raise InputError(f"{name}: expected two numbers {what}, got {value!r}") from None
-    if not (math.isfinite(a) and math.isfinite(b)):
-        raise InputError(f"{name}: expected two finite numbers {what}, got {value!r}")
-    return a, b
