@@ -628,16 +628,15 @@ def test_ctrl_c_at_fixed_moments_of_check_out_leaves_only_whole_files(
             proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=600)
         names = _whole_or_absent(out, reference)
-        if proc.returncode == -signal.SIGINT:
-            # Python's own Ctrl-C death while `import dharm` (numpy) ran, before any dharm
-            # code could catch it: its traceback, and nothing written.
-            assert not out.exists() and "KeyboardInterrupt" in err, err
-        elif proc.returncode == 130:
+        if proc.returncode == 130:
             assert err.strip().splitlines() == ["dharm: interrupted"], err
             interrupted_mid_write += out.exists() and len(names) < len(CHECK_FILES)
-        else:  # finished before the signal: the whole set is there
-            assert proc.returncode in (0, 1) and names == sorted(CHECK_FILES), err
-            assert "Traceback" not in err, err
+        elif proc.returncode in (0, 1):  # finished before the signal: the whole set is there
+            assert names == sorted(CHECK_FILES) and "Traceback" not in err, err
+        else:
+            # Python itself stopped on the signal before any dharm code could catch it
+            # (while `site` or numpy was importing, on a slow machine): nothing written.
+            assert not out.exists() and "KeyboardInterrupt" in err, (proc.returncode, err)
     assert interrupted_mid_write >= 2  # the moments really fell inside the writing
 
 
