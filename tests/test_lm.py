@@ -147,9 +147,9 @@ def test_held_joint_lowers_the_error_of_the_rest():
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
-def test_polish_takes_descends_steps_bit_for_bit(name):
-    # lm.polish is descend with nothing held and no limits: the same q, to the last bit,
-    # from candidates a little off their target (and from one far off, which may fail).
+def test_polish_takes_descends_steps(name):
+    # lm.polish is descend with nothing held and no limits: the same q from candidates a
+    # little off their target (and from one far off, which may fail).
     r = dharm.load(name)
     rng = np.random.default_rng(11)
     held = np.zeros(r.n, dtype=np.bool_)
@@ -164,7 +164,10 @@ def test_polish_takes_descends_steps_bit_for_bit(name):
             r.F, r.joint_codes, T, b, r.qlim, ALL_ROWS, held, 1e-9, 1e-9, 8, False,
             lm.workspace(r.n),
         )  # fmt: skip
-        assert np.array_equal(a, b)
+        # The same steps; kernels compiled apart (the shipped ones were) may round an
+        # operation differently, and on a 7-axis arm that drift grows along the null space
+        # over the iterations (9e-12 rad seen); a held joint or a limit moves q far more.
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
         assert ok == ok_d
         met += ok
     assert met >= 3

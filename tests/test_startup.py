@@ -18,12 +18,14 @@ NOTICE = "dharm: compiling numerical kernels"
 FIRST_FK = "import dharm; print(dharm.load('ur5').fk([0.1] * 6)[0, 3].round(12))"
 
 
-def _run(cache: Path):
+def _run(cache: Path, program: str = FIRST_FK):
+    # The compiling path: the user's own cache in `cache`, without the shipped kernels.
     env = {k: v for k, v in os.environ.items() if k != "DHARM_COMPILE_NOTICE"}
     env["NUMBA_CACHE_DIR"] = str(cache)
+    env["DHARM_PREBUILT"] = "0"
     env["PYTHONPATH"] = str(Path(dharm.__file__).resolve().parent.parent)
     return subprocess.run(
-        [sys.executable, "-c", FIRST_FK], capture_output=True, text=True, timeout=600, env=env
+        [sys.executable, "-c", program], capture_output=True, text=True, timeout=600, env=env
     )
 
 
@@ -67,15 +69,25 @@ def test_read_only_and_writeable_arrays_share_one_compiled_kernel():
     assert len(ik.pose_residual.overloads) == 1
 
 
-def test_every_ik_caller_shares_one_compiled_solver():
-    robot = dharm.load("panda")
-    q = robot.qlim.mean(axis=1) + 0.2
-    T = robot.fk(q)
-    assert robot.ik(T, q + 0.05).success  # single solve (literal-free Python call)
-    path = robot.fk(q + np.linspace(0, 0.02, 5)[:, None])
-    path.flags.writeable = False  # read-only poses, as a Path holds them
-    assert robot.ik_path(path, q).success.all()  # compiled caller with literal arguments
-    assert len(ik._solve_verified.overloads) == 1
+EVERY_IK_CALLER = """
+import numpy as np, dharm
+from dharm.kernels import ik
+robot = dharm.load("panda")
+q = robot.qlim.mean(axis=1) + 0.2
+T = robot.fk(q)
+assert robot.ik(T, q + 0.05).success  # single solve (literal-free Python call)
+path = robot.fk(q + np.linspace(0, 0.02, 5)[:, None])
+path.flags.writeable = False  # read-only poses, as a Path holds them
+assert robot.ik_path(path, q).success.all()  # compiled caller with literal arguments
+print(len(ik._solve_verified.overloads))
+"""
+
+
+def test_every_ik_caller_shares_one_compiled_solver(tmp_path):
+    # In a compiling process: shipped kernels would hold the solver inside their callers.
+    run = _run(tmp_path, EVERY_IK_CALLER)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "1"
 
 
 def test_serial_twins_give_the_parallel_kernels_bits_from_their_own_cache_files():
