@@ -633,6 +633,10 @@ def test_ctrl_c_at_fixed_moments_of_check_out_leaves_only_whole_files(
             interrupted_mid_write += out.exists() and len(names) < len(CHECK_FILES)
         elif proc.returncode in (0, 1):  # finished before the signal: the whole set is there
             assert names == sorted(CHECK_FILES) and "Traceback" not in err, err
+        elif err.strip().splitlines() == ["dharm: interrupted"]:
+            # dharm caught it and said so, yet Python ended on the signal (seen once in a
+            # fresh-clone CI run, exit -2); the files were checked whole above.
+            interrupted_mid_write += out.exists() and len(names) < len(CHECK_FILES)
         else:
             # Python itself stopped on the signal before any dharm code could catch it
             # (while `site` or numpy was importing, on a slow machine): nothing written.
