@@ -12,6 +12,15 @@ from dharm._views import view
 __all__ = ["Trajectory"]
 
 
+def _extreme(of: str, doc: str, reduce=np.max) -> property:
+    """Return a read-only property: `reduce` (largest by default) of the array `of`, a float."""
+
+    def get(self) -> float:
+        return float(reduce(getattr(self, of)))
+
+    return property(get, doc=doc)
+
+
 @dataclass(frozen=True)
 class Trajectory:
     """A tracked joint trajectory, sample k at time t[k] = k·dt.
@@ -51,21 +60,6 @@ class Trajectory:
         return np.abs(self.qd) / self.qd_max
 
     @property
-    def peak_speed_ratio(self) -> float:
-        """Largest |q̇_i| / q̇max_i over samples and joints [-]; > 1 breaks a speed limit."""
-        return float(self.speed_ratio.max())
-
-    @property
-    def peak_pos_error(self) -> float:
-        """Largest position tracking error [m]."""
-        return float(self.pos_error.max())
-
-    @property
-    def peak_rot_error(self) -> float:
-        """Largest orientation tracking error [rad]."""
-        return float(self.rot_error.max())
-
-    @property
     def jitter(self) -> np.ndarray:
         """RMS joint acceleration per joint (n,) [rad/s², m/s²]: how smoothly q̇ changes.
 
@@ -79,20 +73,22 @@ class Trajectory:
         dt = float(self.t[1] - self.t[0])
         return np.sqrt(np.mean((np.diff(qd, axis=0) / dt) ** 2, axis=0))
 
-    @property
-    def peak_jitter(self) -> float:
-        """Largest per-joint RMS joint acceleration (`jitter`) [rad/s²]."""
-        return float(self.jitter.max())
-
-    @property
-    def peak_parallel_index(self) -> float:
-        """Largest parallel index P met along the trajectory [-]."""
-        return float(self.parallel_index.max())
-
-    @property
-    def min_sigma(self) -> float:
-        """Smallest σ_min met along the trajectory [mixed m/rad, rad/rad]."""
-        return float(self.sigma_min.min())
+    # The headline extremes: one reduction of an array above, as a float.
+    peak_speed_ratio = _extreme(
+        "speed_ratio",
+        "Largest |q̇_i| / q̇max_i over samples and joints [-]; > 1 breaks a speed limit.",
+    )
+    peak_pos_error = _extreme("pos_error", "Largest position tracking error [m].")
+    peak_rot_error = _extreme("rot_error", "Largest orientation tracking error [rad].")
+    peak_jitter = _extreme(
+        "jitter", "Largest per-joint RMS joint acceleration (`jitter`) [rad/s²]."
+    )
+    peak_parallel_index = _extreme(
+        "parallel_index", "Largest parallel index P met along the trajectory [-]."
+    )
+    min_sigma = _extreme(
+        "sigma_min", "Smallest σ_min met along the trajectory [mixed m/rad, rad/rad].", np.min
+    )
 
     @property
     def speed_violations(self) -> int:
