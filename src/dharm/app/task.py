@@ -71,6 +71,7 @@ from dharm.errors import DharmError, TaskFileError
 from dharm.io.fields import (
     Where,
     read_choice,
+    read_fields,
     read_number,
     read_text,
     read_transform,
@@ -222,14 +223,7 @@ def task_from_dict(data, where="task", *, base_dir=None) -> Task:
     current directory).
     """
     at = Where(where, TaskFileError)
-    if not isinstance(data, dict):
-        raise at.error("document", f"expected a mapping of fields, got {type(data).__name__}")
-    unknown = sorted(str(k) for k in set(data) - set(_TOP_KEYS))
-    if unknown:
-        raise at.error(", ".join(unknown), f"unknown field; expected some of {list(_TOP_KEYS)}")
-    for key in ("robot", "units", "start", "path"):
-        if key not in data:
-            raise at.error(key, "missing (required)")
+    read_fields(data, at, _TOP_KEYS, required=("robot", "units", "start", "path"))
     length, angle = read_units(data["units"], at)
     text = {k: read_text(data.get(k, ""), at, k) for k in ("name", "description")}
     links = {k: read_text(data[k], at, k) for k in ("base_link", "tip_link") if k in data}

@@ -24,6 +24,7 @@ __all__ = [
     "MAX_MESSAGE",
     "Where",
     "read_choice",
+    "read_fields",
     "read_number",
     "read_text",
     "read_transform",
@@ -57,6 +58,23 @@ class Where:
         if len(text) > MAX_MESSAGE:
             text = text[: MAX_MESSAGE - 1] + "…"
         return self.kind(text)
+
+
+def read_fields(data, at: Where, keys, required=()) -> dict:
+    """Return a file's parsed document `data` if it is a mapping of fields, each one of
+    `keys` and every one of `required` present.
+
+    Unknown fields are named, all of them (sorted); the message lists `keys` in their order.
+    """
+    if not isinstance(data, dict):
+        raise at.error("document", f"expected a mapping of fields, got {type(data).__name__}")
+    unknown = sorted(str(k) for k in set(data) - set(keys))
+    if unknown:
+        raise at.error(", ".join(unknown), f"unknown field; expected some of {list(keys)}")
+    for key in required:
+        if key not in data:
+            raise at.error(key, "missing (required)")
+    return data
 
 
 def read_number(value, at: Where, field: str, *, bound: float | None = MAX_MAGNITUDE) -> float:

@@ -19,6 +19,7 @@ from dharm.io.fields import (
     MAX_LENGTH,
     Where,
     read_choice,
+    read_fields,
     read_number,
     read_text,
     read_transform,
@@ -74,17 +75,7 @@ def _transform(value, where: Where, field: str, length: float, angle: float) -> 
 
 def robot_from_dict(data, where: Where) -> Robot:
     """Return the robot of a parsed robot file; `where` names the file in errors."""
-    if not isinstance(data, dict):
-        raise where.error("document", f"expected a mapping of fields, got {type(data).__name__}")
-    unknown = set(data) - _TOP_KEYS
-    if unknown:
-        raise where.error(
-            ", ".join(sorted(map(str, unknown))),
-            f"unknown field; expected some of {sorted(_TOP_KEYS)}",
-        )
-    for key in ("convention", "units", "joints"):
-        if key not in data:
-            raise where.error(key, "missing (required)")
+    read_fields(data, where, sorted(_TOP_KEYS), required=("convention", "units", "joints"))
     convention = read_choice(data["convention"], ("standard", "modified"), where, "convention")
     length, angle = read_units(data["units"], where)
     joints = data["joints"]
