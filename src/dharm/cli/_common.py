@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import typer
 
+from dharm.cli.options import DEG, JSON, NUMBERS, ROBOT, TIP, Q
+
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
@@ -94,6 +96,29 @@ def robot_at(robot: str, q, degrees: bool, tip: str | None):
 
     r = load(robot, tip=tip)
     return r, joint_values(r, q, degrees)
+
+
+def command_at_q(run):
+    """Register `run(r, q, *, deg, as_json)` as the command ``NAME ROBOT Q… [--deg] [--tip] [--json]``.
+
+    The command loads ROBOT (the end link --tip of a URDF tree) and reads Q, in degrees
+    with --deg, checked against the joint limits (`robot_at`); `run` gets the Robot and
+    q (n,) in SI. Its name and docstring are the command's name and help.
+    """
+
+    def command(
+        robot: str = ROBOT,
+        q: list[float] = Q,
+        deg: bool = DEG,
+        tip: str = TIP,
+        as_json: bool = JSON,
+    ) -> None:
+        r, qv = robot_at(robot, q, deg, tip)
+        run(r, qv, deg=deg, as_json=as_json)
+
+    command.__doc__ = run.__doc__
+    app.command(run.__name__, context_settings=NUMBERS)(command)
+    return run
 
 
 def on_cluster(spec, work):

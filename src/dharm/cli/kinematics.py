@@ -5,26 +5,19 @@ from __future__ import annotations
 import numpy as np
 import typer
 
-from dharm.cli._common import app, joints_option, print_json, robot_at, target_pose
-from dharm.cli.options import DEG, JSON, NUMBERS, ROBOT, TIP, Q
+from dharm.cli._common import app, command_at_q, joints_option, print_json, target_pose
+from dharm.cli.options import DEG, JSON, NUMBERS, ROBOT, TIP
 
 #: cos(pitch) below which `dharm fk` prints a pose as gimbal lock: its pitch reads
 #: ±90.000000° at six decimals (in degrees or radians).
 PRINTED_LOCK = 1e-8
 
 
-@app.command(context_settings=NUMBERS)
-def fk(
-    robot: str = ROBOT,
-    q: list[float] = Q,
-    deg: bool = DEG,
-    tip: str = TIP,
-    as_json: bool = JSON,
-) -> None:
+@command_at_q
+def fk(r, qv, *, deg: bool, as_json: bool) -> None:
     """Print the tool pose T_base_tool for joint values Q (inside the joint limits)."""
     from dharm.se3 import as_quat, as_xyz_rpy
 
-    r, qv = robot_at(robot, q, deg, tip)
     T = r.fk(qv)
     # A pitch that prints as ±90.000000° is gimbal lock for the reader: roll folded into
     # yaw, and said so (otherwise the split of one turn follows rounding noise).

@@ -9,30 +9,23 @@ import typer
 
 from dharm.cli._common import (
     app,
+    command_at_q,
     joint_values,
     joints_option,
     numbers,
     on_cluster,
     print_json,
-    robot_at,
     target_pose,
 )
-from dharm.cli.options import DASK, DEG, JSON, NUMBERS, ROBOT, TIP, Q
+from dharm.cli.options import DASK, DEG, JSON, NUMBERS, ROBOT, TIP
 
 
-@app.command(context_settings=NUMBERS)
-def measures(
-    robot: str = ROBOT,
-    q: list[float] = Q,
-    deg: bool = DEG,
-    tip: str = TIP,
-    as_json: bool = JSON,
-) -> None:
+@command_at_q
+def measures(r, qv, *, deg: bool, as_json: bool) -> None:
     """Print σ_min, condition, manipulability and the parallel index at Q, with the state."""
     from dharm.singularity.measures import measures
     from dharm.singularity.thresholds import Thresholds, state
 
-    r, qv = robot_at(robot, q, deg, tip)
     m = measures(r, qv)
     st = state(m, Thresholds()).label  # the State's own label, not a second list of them
     data = {
