@@ -506,8 +506,8 @@ def test_a_masked_target_is_refused():
     "q, words",
     [
         ([10**400, 0, 0, 0, 0, 0], "float range"),
-        (np.array([0, 0, 0, 0, 0, "a"], dtype=object), "expected numbers"),
-        (np.array([[0.0] * 6, [0.0]], dtype=object), "expected numbers"),
+        (np.array([0, 0, 0, 0, 0, "a"], dtype=object), r"\[5\]: expected a number, got 'a'"),
+        (np.array([[0.0] * 6, [0.0]], dtype=object), "expected rows of one length"),
         (np.array([0, 0, 0, 0, 0, 10**400], dtype=object), "float range"),
     ],
 )

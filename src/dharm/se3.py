@@ -8,8 +8,11 @@ Quaternions are scalar-last (x, y, z, w), as in scipy and ROS.
 
 from __future__ import annotations
 
+import numbers
+
 import numpy as np
 
+from dharm.checks import shown
 from dharm.errors import InputError, PoseError, ShapeError
 
 #: Tolerance on orthonormality and the last row when checking a pose.
@@ -51,10 +54,12 @@ def check_broadcast(*shapes: tuple, message: str) -> tuple:
 def as_real_array(x, *, name: str) -> np.ndarray:
     """Return `x` as a float64 array, or raise InputError for what is not plain real numbers.
 
-    Refused: text, ragged nests, complex values, integers beyond the float range
-    (``10**400``) and masked arrays (a mask has no meaning in kinematics: fill it first).
-    numpy subclasses such as ``np.matrix`` become plain arrays. A None entry is refused
-    by its index (numpy would make it a NaN and the message would name a NaN nobody typed).
+    Refused: text, dates, ragged nests, complex values, integers beyond the
+    float range (``10**400``) and masked arrays (a mask has no meaning in kinematics:
+    fill it first). numpy subclasses such as ``np.matrix`` become plain arrays. An entry
+    that is not a real number (None, text, a nested list, a complex value) is refused by
+    its index, ``q[5]: expected a number, got 'a'`` (numpy would make None a NaN nobody
+    typed, and name no entry for the rest).
     """
     if type(x) is np.ndarray and x.dtype == np.float64:
         return x
@@ -67,14 +72,25 @@ def as_real_array(x, *, name: str) -> np.ndarray:
         )
     try:
         raw = np.asarray(x)
-    except (TypeError, ValueError, OverflowError) as exc:
+    except ValueError:  # a ragged nest: numpy's message names no entry
+        _refuse_entries(_as_objects(x, name), name)
+        raise InputError(f"{name}: expected numbers, got {type(x).__name__}") from None
+    except (TypeError, OverflowError) as exc:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
     if np.iscomplexobj(raw):
-        raise InputError(f"{name}: expected real numbers, got complex values")
-    if raw.dtype.kind in "USV":
-        raise InputError(f"{name}: expected numbers, got text")
+        nonreal = np.argwhere(np.imag(raw) != 0)
+        idx = tuple(int(i) for i in nonreal[0]) if len(nonreal) else (0,) * raw.ndim
+        if raw.size == 0:
+            raise InputError(f"{name}: expected real numbers, got complex values")
+        raise InputError(
+            f"{_entry(name, idx)}: expected a real number, got a complex value {raw[idx]!s}"
+        )
+    if raw.dtype.kind in "mM":
+        raise InputError(f"{name}: expected numbers, got dates or durations ({raw.dtype})")
+    if raw.dtype.kind in "USV":  # text: name the first entry as the user wrote it
+        _refuse_entries(raw if isinstance(x, np.ndarray) else _as_objects(x, name), name)
     if raw.dtype == object and raw.ndim:  # a lone None is a shape error, said by the caller
-        _refuse_none(raw, name)
+        _refuse_entries(raw, name)
     try:
         return np.array(raw, dtype=np.float64, subok=False)
     except OverflowError:
@@ -86,19 +102,47 @@ def as_real_array(x, *, name: str) -> np.ndarray:
         raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
 
 
-def _refuse_none(raw: np.ndarray, name: str) -> None:
-    hits = np.argwhere(np.equal(raw, None))
-    if len(hits):
-        where = f"{name}[{', '.join(map(str, hits[0]))}]"
-        raise InputError(f"{where}: expected a number, got None")
+def _as_objects(x, name: str) -> np.ndarray:
+    # The entries as the user wrote them: numpy turns [0, "a"] into text throughout.
+    try:
+        return np.asarray(x, dtype=object)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{name}: expected numbers, got {type(x).__name__} ({exc})") from None
+
+
+def _is_real(v) -> bool:
+    # True and False pass as 1 and 0, as numpy reads them in a list or a bool array.
+    return isinstance(v, (numbers.Real, np.bool_))
+
+
+def _refuse_entries(raw: np.ndarray, name: str) -> None:
+    """Raise InputError naming the first entry of `raw` that is not a real number."""
+    if raw.dtype.kind not in "OUSV":
+        return
+    bad = ~np.asarray(np.frompyfunc(_is_real, 1, 1)(raw), dtype=bool)
+    if not bad.any():
+        return
+    if raw.ndim and all(isinstance(v, (list, tuple, np.ndarray)) for v in raw.flat):
+        lengths = sorted({len(v) for v in raw.flat})
+        raise InputError(
+            f"{name}: expected rows of one length, got rows of {', '.join(map(str, lengths))} "
+            "entries"
+        )
+    idx = tuple(int(i) for i in np.argwhere(bad)[0])
+    value = raw[idx]
+    value = value.item() if isinstance(value, np.generic) else value
+    raise InputError(f"{_entry(name, idx)}: expected a number, got {shown(value)}")
+
+
+def _entry(name: str, idx: tuple) -> str:
+    return f"{name}[{', '.join(map(str, idx))}]" if idx else name
 
 
 def check_finite(a: np.ndarray, *, name: str) -> None:
     """Raise InputError naming the first NaN or infinite entry of `a`."""
     if not np.isfinite(a).all():
         idx = tuple(int(i) for i in np.argwhere(~np.isfinite(a))[0])
-        where = f"{name}[{', '.join(map(str, idx))}]" if idx else name
-        raise InputError(f"{where} is {a[idx]}: expected a finite number")
+        raise InputError(f"{_entry(name, idx)} is {a[idx]}: expected a finite number")
 
 
 def check_pose(T, *, name: str = "T", tol: float = POSE_TOLERANCE) -> np.ndarray:
