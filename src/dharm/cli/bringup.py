@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import inspect
+
 import typer
 
 from dharm.cli._common import app, joints_option, print_json
@@ -128,32 +130,54 @@ def compare(
         raise typer.Exit(1)
 
 
-def _measured(data, robot, tip, deg, mm):
-    # The nominal robot and the measurements of the CSV file `data` taken on it.
-    from dharm.io.files import load
-    from dharm.io.measurements import read_measurements
-
-    r = load(robot, tip=tip)
-    return r, read_measurements(data, r, degrees=deg, mm=mm)
+def _parameter(name: str, annotation: type, default) -> inspect.Parameter:
+    return inspect.Parameter(
+        name, inspect.Parameter.POSITIONAL_OR_KEYWORD, default=default, annotation=annotation
+    )
 
 
-def _save(robot, out):
-    if out is None:
-        return
-    from dharm.io.files import save
+#: The parameters of every `dharm calibrate` command, in the order its help lists them;
+#: a command's own options come before --tip.
+_MEASURED = (
+    _parameter("data", str, DATA),
+    _parameter("robot", str, WITH),
+    _parameter("out", str, OUT),
+    _parameter("deg", bool, DEG),
+    _parameter("mm", bool, MM),
+    _parameter("tip", str, TIP),
+)
 
-    print(f"wrote {save(robot, out)}")
+
+def _calibration(name: str):
+    """Register `fit(r, m, data, **options) -> Robot` as the command `dharm calibrate NAME`.
+
+    The command reads the nominal robot (--robot, --tip) and the measurements taken on it
+    from DATA (`dharm.io.measurements`, --deg, --mm), passes them to `fit` with fit's own
+    options (its parameters after `data`, declared as Typer options), and writes the robot
+    `fit` returns to --out. `fit`'s docstring is the command's help.
+    """
+
+    def register(fit):
+        def command(data, robot, out, deg, mm, tip, **options) -> None:
+            from dharm.io.files import load, save
+            from dharm.io.measurements import read_measurements
+
+            r = load(robot, tip=tip)
+            corrected = fit(r, read_measurements(data, r, degrees=deg, mm=mm), data, **options)
+            if out is not None:
+                print(f"wrote {save(corrected, out)}")
+
+        own = list(inspect.signature(fit, eval_str=True).parameters.values())[3:]
+        command.__signature__ = inspect.Signature([*_MEASURED[:-1], *own, _MEASURED[-1]])
+        command.__doc__ = fit.__doc__
+        calibrate_app.command(name)(command)
+        return fit
+
+    return register
 
 
-@calibrate_app.command("tcp")
-def calibrate_tcp(
-    data: str = DATA,
-    robot: str = WITH,
-    out: str = OUT,
-    deg: bool = DEG,
-    mm: bool = MM,
-    tip: str = TIP,
-) -> None:
+@_calibration("tcp")
+def calibrate_tcp(r, m, data: str):
     """Pivot calibration: the tool offset from poses touching one point (flange poses or joint readings)."""
     import numpy as np
 
@@ -161,7 +185,6 @@ def calibrate_tcp(
     from dharm.errors import DataFileError
     from dharm.se3 import inverse
 
-    r, m = _measured(data, robot, tip, deg, mm)
     if m.poses is not None:
         flange = m.poses
     elif m.Q is not None:
@@ -172,30 +195,26 @@ def calibrate_tcp(
         )
     res = tcp(np.ascontiguousarray(flange))
     print(res)
-    _save(res.apply(r), out)
+    return res.apply(r)
 
 
-@calibrate_app.command("identify")
+@_calibration("identify")
 def calibrate_identify(
-    data: str = DATA,
-    robot: str = WITH,
-    out: str = OUT,
-    deg: bool = DEG,
-    mm: bool = MM,
+    r,
+    m,
+    data: str,
     holdout: float = typer.Option(
         0.2, "--holdout", help="Fraction of poses kept out of the fit to validate it."
     ),
-    tip: str = TIP,
-) -> None:
+):
     """Identify DH parameters, joint zero offsets, base and tool from joint readings and measured tool positions."""
     from dharm.calibrate import identify
     from dharm.errors import DataFileError
 
-    r, m = _measured(data, robot, tip, deg, mm)
     if m.Q is None or m.positions is None:
         raise DataFileError(
             f"{data}: expected joint columns ({', '.join(r.joint_names)}) and the measured x y z"
         )
     res = identify(r, m.Q, m.poses if m.poses is not None else m.positions, holdout=holdout)
     print(res)
-    _save(res.robot, out)
+    return res.robot
