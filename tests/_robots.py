@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
+import yaml
 
 import dharm
 
@@ -48,3 +50,18 @@ def mixed_robot():
         tool=tool,
         name="mixed",
     )
+
+
+#: A small valid robot file (three joints, m and degrees) that tests alter one field of
+#: (``PROBE_YAML.replace("d: 0.3", …)``) to see a loader refuse it.
+PROBE_YAML = """\
+name: probe
+convention: standard
+units: {length: m, angle: deg}
+joints:
+  - {type: revolute, theta: 0, d: 0.3, a: 0, alpha: 90, limits: [-170, 170]}
+  - {type: revolute, theta: 0, d: 0, a: 0.4, alpha: 0, limits: [-170, 170]}
+  - {type: revolute, theta: 0, d: 0, a: 0.3, alpha: 0, limits: [-170, 170]}
+"""
+#: The same robot as JSON, on one line (``"d": 0.3`` as json writes it).
+PROBE_JSON = json.dumps(yaml.safe_load(PROBE_YAML))

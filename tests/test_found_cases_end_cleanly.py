@@ -31,6 +31,7 @@ import numpy as np
 import pytest
 
 import dharm
+from _robots import PROBE_JSON, PROBE_YAML
 from dharm import cli
 from dharm.app.task import load_task
 
@@ -41,26 +42,6 @@ NOTICE = "dharm: compiling numerical kernels"
 
 UR5_DEG = ["0", "-90", "0", "-90", "0", "0"]  # the README's UR5 pose, in degrees
 
-ROBOT = """\
-name: probe
-convention: standard
-units: {length: m, angle: deg}
-joints:
-  - {type: revolute, theta: 0, d: 0.3, a: 0, alpha: 90, limits: [-170, 170]}
-  - {type: revolute, theta: 0, d: 0, a: 0.4, alpha: 0, limits: [-170, 170]}
-  - {type: revolute, theta: 0, d: 0, a: 0.3, alpha: 0, limits: [-170, 170]}
-"""
-ROBOT_JSON = json.dumps(
-    {
-        "name": "probe",
-        "convention": "standard",
-        "units": {"length": "m", "angle": "deg"},
-        "joints": [
-            {"type": "revolute", "theta": 0, "d": 0.3, "a": 0, "alpha": 90, "limits": [-1, 1]},
-            {"type": "revolute", "theta": 0, "d": 0, "a": 0.4, "alpha": 0, "limits": [-1, 1]},
-        ],
-    }
-)
 #: A short UR5 task (0.3 s of path): the check runs in a few seconds once compiled.
 TASK = """\
 robot: ur5
@@ -115,16 +96,16 @@ FILES = {
         ("line 1", "expected at most 32", "nested more than 32 levels"),
     ),
     "a 5000-digit number (YAML)": FileCase(
-        "digits.yaml", ROBOT.replace("d: 0.3", "d: " + "9" * 5000), dharm.RobotFileError,
+        "digits.yaml", PROBE_YAML.replace("d: 0.3", "d: " + "9" * 5000), dharm.RobotFileError,
         ("line 5", "expected a number of at most 4,300 digits", "5,000 digits"),
     ),
     "a 5000-digit number (JSON)": FileCase(
-        "digits.json", ROBOT_JSON.replace('"d": 0.3', '"d": ' + "9" * 5000),
+        "digits.json", PROBE_JSON.replace('"d": 0.3', '"d": ' + "9" * 5000),
         dharm.RobotFileError,
         ("line 1", "expected a number of at most 4,300 digits", "5,000 digits"),
     ),
     "a !!set tag": FileCase(
-        "set.yaml", ROBOT.replace("name: probe", "name: !!set {a, b}"), dharm.RobotFileError,
+        "set.yaml", PROBE_YAML.replace("name: probe", "name: !!set {a, b}"), dharm.RobotFileError,
         ("name:", "expected a mapping, list, text, number", "a set"),
     ),
     "a 0.5 KB alias bomb": FileCase(
@@ -144,23 +125,23 @@ FILES = {
         ("flat.json", "name: more than 20,000 values", "expected at most 20,000"),
     ),
     "JSON duplicate keys": FileCase(
-        "dup.json", ROBOT_JSON[:-1] + ', "name": "again"}', dharm.RobotFileError,
+        "dup.json", PROBE_JSON[:-1] + ', "name": "again"}', dharm.RobotFileError,
         ("'name'", "appears twice in one mapping"),
     ),
     "tool: {xyz: [1e308, 0, 0]}": FileCase(
-        "tool.yaml", ROBOT + "tool: {xyz: [1e308, 0, 0]}\n", dharm.RobotFileError,
+        "tool.yaml", PROBE_YAML + "tool: {xyz: [1e308, 0, 0]}\n", dharm.RobotFileError,
         ("tool.xyz[0]", "expected a number of magnitude at most", "1e+308"),
     ),
     "1_0 (YAML)": FileCase(
-        "ten.yaml", ROBOT.replace("d: 0.3", "d: 1_0"), dharm.RobotFileError,
+        "ten.yaml", PROBE_YAML.replace("d: 0.3", "d: 1_0"), dharm.RobotFileError,
         ("joints row 1, d", "expected a number", "'1_0'"),
     ),
     "!!float 1_0 (an explicit tag)": FileCase(
-        "tagged.yaml", ROBOT.replace("d: 0.3", "d: !!float 1_0"), dharm.RobotFileError,
+        "tagged.yaml", PROBE_YAML.replace("d: 0.3", "d: !!float 1_0"), dharm.RobotFileError,
         ("line 5", "expected a number as JSON writes it", "'1_0'"),
     ),
     "1_0 (JSON)": FileCase(
-        "ten.json", ROBOT_JSON.replace('"d": 0.3', '"d": 1_0'), dharm.RobotFileError,
+        "ten.json", PROBE_JSON.replace('"d": 0.3', '"d": 1_0'), dharm.RobotFileError,
         ("line 1", "not valid JSON", "delimiter"),
     ),
     "a huge integer in a task file": FileCase(

@@ -14,18 +14,9 @@ import numpy as np
 import pytest
 
 import dharm
+from _robots import PROBE_YAML
 from dharm.app.task import load_task
 from dharm.io.fields import MAX_MESSAGE
-
-GOOD_ROBOT = """\
-name: probe
-convention: standard
-units: {length: m, angle: deg}
-joints:
-  - {type: revolute, theta: 0, d: 0.3, a: 0, alpha: 90, limits: [-170, 170]}
-  - {type: revolute, theta: 0, d: 0, a: 0.4, alpha: 0, limits: [-170, 170]}
-  - {type: revolute, theta: 0, d: 0, a: 0.3, alpha: 0, limits: [-170, 170]}
-"""
 
 BOMB = (
     'a: &a ["x","x","x","x","x","x","x","x","x"]\n'
@@ -62,20 +53,20 @@ def test_deep_nesting_is_refused(tmp_path, suffix):
 
 @pytest.mark.parametrize("suffix", [".yaml", ".json"])
 def test_a_5000_digit_number_is_refused(tmp_path, suffix):
-    doc = GOOD_ROBOT.replace("d: 0.3", "d: " + "9" * 5000)
+    doc = PROBE_YAML.replace("d: 0.3", "d: " + "9" * 5000)
     if suffix == ".json":
         doc = '{"name": ' + "9" * 5000 + "}"
     assert "number" in _refused(tmp_path, f"digits{suffix}", doc)
 
 
 def test_an_integer_beyond_the_float_range_is_refused(tmp_path):
-    doc = GOOD_ROBOT.replace("d: 0.3", "d: " + "9" * 400)
+    doc = PROBE_YAML.replace("d: 0.3", "d: " + "9" * 400)
     assert "beyond the float range" in _refused(tmp_path, "big.yaml", doc)
 
 
 def test_yaml_tags_that_build_other_types_are_refused(tmp_path):
     for tag in ("!!set {a, b}", "2024-01-01", "!!binary aGVsbG8="):
-        text = _refused(tmp_path, "tag.yaml", GOOD_ROBOT.replace("name: probe", f"name: {tag}"))
+        text = _refused(tmp_path, "tag.yaml", PROBE_YAML.replace("name: probe", f"name: {tag}"))
         assert "name" in text and "not a value dharm reads" in text
 
 
@@ -89,11 +80,50 @@ def test_an_alias_bomb_fails_fast_with_a_short_message(tmp_path):
 
 
 def test_a_few_aliases_still_load(tmp_path):
-    doc = GOOD_ROBOT.replace("limits: [-170, 170]}", "limits: *lim}").replace(
+    doc = PROBE_YAML.replace("limits: [-170, 170]}", "limits: *lim}").replace(
         "limits: *lim}", "limits: &lim [-170, 170]}", 1
     )
     robot = dharm.load(_write(tmp_path, "anchors.yaml", doc))
     assert np.allclose(np.degrees(robot.qlim), [[-170, 170]] * 3)
+
+
+#: PROBE_YAML with its joints written once and merged (``<<: *j1``), as YAML allows.
+MERGED = PROBE_YAML.replace(
+    "  - {type: revolute, theta: 0, d: 0.3,", "  - &j1 {type: revolute, theta: 0, d: 0.3,"
+).replace("  - {type: revolute, theta: 0, d: 0, a:", "  - {<<: *j1, d: 0, a:")
+
+
+def test_yaml_merge_keys_load_with_the_mapping_s_own_keys_winning(tmp_path):
+    # Was a bug: the duplicate-key check built the `<<` key itself and the file failed
+    # with "could not determine a constructor for the tag 'tag:yaml.org,2002:merge'".
+    assert MERGED.count("<<: *j1") == 2
+    merged = dharm.load(_write(tmp_path, "merged.yaml", MERGED))
+    plain = dharm.load(_write(tmp_path, "plain.yaml", PROBE_YAML))
+    assert np.allclose(merged.F, plain.F) and np.allclose(merged.qlim, plain.qlim)
+    # A task's second segment merges the first and moves back: 0.6 s of path in all.
+    task = "robot: ur5\nunits: {length: m, angle: deg}\nstart: [0, -70, 80, -100, -90, 0]\n"
+    task += "path: [&p {type: line, by: {xyz: [0.02, 0, 0]}, duration: 0.3},\n"
+    task += "       {<<: *p, by: {xyz: [-0.02, 0, 0]}}]\n"
+    path = load_task(_write(tmp_path, "task.yaml", task)).path
+    assert math.isclose(path.t[-1], 0.6) and np.allclose(path.poses[0], path.poses[-1])
+
+
+def test_a_key_twice_beside_a_merge_and_a_bad_merge_are_refused_by_line(tmp_path):
+    twice = MERGED.replace("{<<: *j1, d: 0, a: 0.4,", "{<<: *j1, d: 0, d: 0.1, a: 0.4,")
+    assert "line 6" in (text := _refused(tmp_path, "twice.yaml", twice)), text
+    assert "'d' appears twice" in text
+    scalar = MERGED.replace("<<: *j1, d: 0, a: 0.4", "<<: 5, d: 0, a: 0.4")
+    text = _refused(tmp_path, "scalar.yaml", scalar)
+    assert "line 6" in text and "merging" in text, text
+
+
+def test_a_merge_bomb_fails_fast_with_a_short_message(tmp_path):
+    # Each level merges the one below nine times: 9**9 keys once flattened.
+    bomb = "a: &a {x: 1}\n" + "".join(
+        f"{b}: &{b} {{<<: [{', '.join(['*' + a] * 9)}], {b}: 1}}\n"
+        for a, b in zip("abcdefgh", "bcdefghi", strict=True)
+    )
+    assert "aliases" in _refused(tmp_path, "merge_bomb.yaml", bomb + "name: *i\n")
 
 
 def test_a_self_referencing_alias_is_refused(tmp_path):
@@ -104,7 +134,7 @@ def test_duplicate_keys_are_an_error_in_json_as_in_yaml(tmp_path):
     data = json.loads(json.dumps(_robot_dict()))
     text = json.dumps(data)[:-1] + ', "name": "again"}'
     assert "'name' appears twice" in _refused(tmp_path, "dup.json", text)
-    assert "appears twice" in _refused(tmp_path, "dup.yaml", GOOD_ROBOT + "name: again\n")
+    assert "appears twice" in _refused(tmp_path, "dup.yaml", PROBE_YAML + "name: again\n")
 
 
 @pytest.mark.parametrize(
@@ -116,18 +146,18 @@ def test_duplicate_keys_are_an_error_in_json_as_in_yaml(tmp_path):
     ],
 )
 def test_magnitudes_that_cannot_be_a_robot_are_refused(tmp_path, old, new, words):
-    assert words in _refused(tmp_path, "huge.yaml", GOOD_ROBOT.replace(old, new, 1))
+    assert words in _refused(tmp_path, "huge.yaml", PROBE_YAML.replace(old, new, 1))
 
 
 @pytest.mark.parametrize("number", ["1_0", "0_.3", "010", "0x10", "0b11", "1:30"])
 def test_yaml_1_1_number_forms_are_not_read_as_numbers(tmp_path, number):
     # YAML 1.1 reads 1_0 as 10 (a 10 m link), 010 as 8, 1:30 as 90: all refused by name.
-    text = _refused(tmp_path, "forms.yaml", GOOD_ROBOT.replace("d: 0.3", f"d: {number}", 1))
+    text = _refused(tmp_path, "forms.yaml", PROBE_YAML.replace("d: 0.3", f"d: {number}", 1))
     assert "joints row 1, d" in text and repr(number) in text
 
 
 def test_json_number_forms_still_load(tmp_path):
-    doc = GOOD_ROBOT.replace("d: 0.3", "d: 3e-1", 1).replace("a: 0.4", "a: .4", 1)
+    doc = PROBE_YAML.replace("d: 0.3", "d: 3e-1", 1).replace("a: 0.4", "a: .4", 1)
     path = tmp_path / "ok.yaml"
     path.write_text(doc.replace("limits: [-170, 170]", "limits: [-1.7E+2, +170]"))
     robot = dharm.load(path)
@@ -136,14 +166,14 @@ def test_json_number_forms_still_load(tmp_path):
 
 
 def test_a_tool_at_1e308_is_refused(tmp_path):
-    doc = GOOD_ROBOT + "tool: {xyz: [1e308, 0, 0]}\n"
+    doc = PROBE_YAML + "tool: {xyz: [1e308, 0, 0]}\n"
     assert "tool.xyz[0]" in _refused(tmp_path, "tool.yaml", doc)
-    doc = GOOD_ROBOT + "tool: {xyz: [3e5, 0, 0]}\n"
+    doc = PROBE_YAML + "tool: {xyz: [3e5, 0, 0]}\n"
     assert "tool.xyz" in _refused(tmp_path, "tool2.yaml", doc)
 
 
 def test_messages_are_cut(tmp_path):
-    doc = GOOD_ROBOT.replace("name: probe", "name: [" + ", ".join(["x" * 50] * 2000) + "]")
+    doc = PROBE_YAML.replace("name: probe", "name: [" + ", ".join(["x" * 50] * 2000) + "]")
     text = _refused(tmp_path, "long.yaml", doc)
     assert "..." in text or "…" in text
 
@@ -241,4 +271,4 @@ def _write(tmp_path, name, text):
 def _robot_dict():
     import yaml
 
-    return yaml.safe_load(GOOD_ROBOT)
+    return yaml.safe_load(PROBE_YAML)

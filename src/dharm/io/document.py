@@ -13,8 +13,14 @@ def unique_key_loader():
 
     class UniqueKeyLoader(yaml.SafeLoader):
         def construct_mapping(self, node, deep=False):
+            # A merge key (``<<: *defaults``) brings in an anchored mapping's keys, which
+            # the mapping's own keys override (YAML's rule): only those written in this
+            # mapping must be distinct. SafeLoader merges them below, the expanded size
+            # bounded beforehand by `_check_size` as for any alias.
             seen = set()
             for key_node, _ in node.value:
+                if key_node.tag == _MERGE:
+                    continue
                 key = self.construct_object(key_node, deep=deep)
                 try:
                     duplicate = key in seen
@@ -53,6 +59,7 @@ def unique_key_loader():
 
 
 _INT, _FLOAT = "tag:yaml.org,2002:int", "tag:yaml.org,2002:float"
+_MERGE = "tag:yaml.org,2002:merge"
 _STRICT_INT = re.compile(r"^[-+]?(?:0|[1-9][0-9]*)$")
 _STRICT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+\.[0-9]*|\.[0-9]+|[0-9]+(?=[eE]))(?:[eE][-+]?[0-9]+)?$")
 _SPECIAL_FLOAT = re.compile(r"^(?:[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$")
