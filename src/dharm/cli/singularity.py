@@ -27,7 +27,8 @@ def measures(r, qv, *, deg: bool, as_json: bool) -> None:
     from dharm.singularity.thresholds import Thresholds, state
 
     m = measures(r, qv)
-    st = state(m, Thresholds()).label  # the State's own label, not a second list of them
+    th = Thresholds()
+    st = state(m, th).label  # the State's own label, not a second list of them
     data = {
         "robot": r.name,
         "sigma_min": m.sigma_min,
@@ -44,7 +45,10 @@ def measures(r, qv, *, deg: bool, as_json: bool) -> None:
     for key in ("sigma_min", "condition", "manipulability", "parallel_index"):
         v = data[key]
         print(f"{key:15s} {v:.6g}" if math.isfinite(v) else f"{key:15s} inf")
-    print(f"{'state':15s} {st} (P 0.95/0.99, σ_min 0.02/0.005)")
+    print(
+        f"{'state':15s} {st} (P {th.p_warning:g}/{th.p_critical:g}, "
+        f"σ_min {th.sigma_warning:g}/{th.sigma_critical:g})"
+    )
     if not r.watched:
         from dharm.singularity.watched import watched_axes
 

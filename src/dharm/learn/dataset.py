@@ -15,6 +15,7 @@ import numpy as np
 
 from dharm.checks import check_count, check_pair
 from dharm.errors import InputError
+from dharm.kernels.defaults import P_CRITICAL
 from dharm.learn.log import read_log
 from dharm.learn.model import atomic_savez
 from dharm.parallel import run_chunks
@@ -24,7 +25,7 @@ SEED_POSE_NOISE = (0.005, math.radians(2.0))
 #: The seed article's joint jitter for augmented copies [rad, m].
 SEED_JITTER = 0.02
 #: Samples whose configuration has P above this are dropped (the seed's critical line).
-P_MAX = 0.99
+P_MAX = P_CRITICAL
 FORMAT = "dharm-learned-ik-data/1"
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from dharm.errors import InputError
+from dharm.kernels.defaults import P_WARNING
 from dharm.learn.dataset import Dataset
 from dharm.learn.model import LearnedIK, input_scaling
 
@@ -31,7 +32,7 @@ DEFAULT_SAMPLES = 100_000
 P_WEIGHT = 100.0
 SEED_P_WEIGHT = 0.1
 #: The seed article's threshold on P for the penalty (the warning line).
-P_THRESHOLD = 0.95
+P_THRESHOLD = P_WARNING
 #: Weight of an optional pose-error term, (|Δp| / reach)² + ½‖ΔR‖²_F of the proposal's
 #: FK against the target; 0 by default (the loss of the seed article). On proposals
 #: from a nearby configuration it bought nothing measurable (humanoid7: 5.2 → 5.5 cm).

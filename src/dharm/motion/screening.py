@@ -13,6 +13,7 @@ import numpy as np
 from dharm._repr import short_repr
 from dharm._views import view
 from dharm.errors import InputError
+from dharm.kernels.defaults import P_CRITICAL, P_WARNING
 from dharm.motion.path import Path
 from dharm.robot.watch import alignment
 from dharm.se3 import as_real_array, check_finite
@@ -103,8 +104,8 @@ def screen(
     path: Path,
     q0,
     *,
-    warn: float = 0.95,
-    critical: float = 0.99,
+    warn: float = P_WARNING,
+    critical: float = P_CRITICAL,
     thresholds: Thresholds | None = None,
     max_warning_fraction: float = MAX_WARNING_FRACTION,
     tol_pos: float = 1e-6,
@@ -116,7 +117,7 @@ def screen(
     """
     if not isinstance(path, Path):
         raise InputError(f"path: expected a dharm.motion.Path, got {type(path).__name__}")
-    if thresholds is not None and (warn != 0.95 or critical != 0.99):
+    if thresholds is not None and (warn != P_WARNING or critical != P_CRITICAL):
         raise InputError("screen: give either warn/critical or thresholds, not both")
     th = thresholds if thresholds is not None else Thresholds(p_warning=warn, p_critical=critical)
     q0 = robot.check_start(q0)

@@ -8,6 +8,7 @@ import numpy as np
 
 from dharm._repr import short_repr
 from dharm.errors import InputError
+from dharm.kernels.defaults import P_WARNING
 from dharm.singularity.measures import Measures, measures, watched_groups
 
 MEASURES = ("parallel_index", "sigma_min")
@@ -245,7 +246,7 @@ class NullspaceEscape:
 
 
 def nullspace_escape(
-    robot, q, *, target: float = 0.95, steps: int = 400, beta: float = 0.0, joints=None
+    robot, q, *, target: float = P_WARNING, steps: int = 400, beta: float = 0.0, joints=None
 ) -> NullspaceEscape:
     """Move a redundant arm through its self-motion until P < target, the tool held fixed."""
     from dharm.kernels.nullspace import nullspace_path
