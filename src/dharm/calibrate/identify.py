@@ -22,6 +22,8 @@ from dharm.se3 import check_array, check_pose
 #: A parameter whose Jacobian column is this close (relative) to the span of the ones
 #: kept before it cannot be identified from the data.
 RANK_TOL = 1e-4
+#: Fraction of the poses `identify` keeps out of the fit, to validate it, unless told.
+HOLDOUT = 0.2
 
 
 @dataclass(frozen=True)
@@ -139,7 +141,7 @@ def identify(
     Q,
     measured,
     *,
-    holdout: float = 0.2,
+    holdout: float = HOLDOUT,
     seed: int = 0,
     rotation_weight: float = 0.1,
 ) -> IdentifyResult:

@@ -6,6 +6,7 @@ import inspect
 
 import typer
 
+from dharm.calibrate.identify import HOLDOUT
 from dharm.cli._common import app, joints_option, print_json
 from dharm.cli.options import DEG, JSON, ROBOT, TIP
 
@@ -204,7 +205,7 @@ def calibrate_identify(
     m,
     data: str,
     holdout: float = typer.Option(
-        0.2, "--holdout", help="Fraction of poses kept out of the fit to validate it."
+        HOLDOUT, "--holdout", help="Fraction of poses kept out of the fit to validate it."
     ),
 ):
     """Identify DH parameters, joint zero offsets, base and tool from joint readings and measured tool positions."""
