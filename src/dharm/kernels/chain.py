@@ -3,9 +3,10 @@
 The helpers ``_fk_into``, ``_frames_into``, ``_axes_into`` and ``_jacobian_into`` take
 the chain as ``(F, types, q, …)`` and are the one home of this algebra: every other
 kernel (IK, measures, control, the block kernels of `dharm.kernels.chain_blocks`) calls
-them. The entry points called from Python, `fk`, `joint_frames` and `jacobian`, take the
-packed chain (`dharm.kernels.packed`) and write into the caller's array: few arguments,
-no allocation, no result to box, for control loops that call them one configuration at a
+them. The entry points called from Python, `fk`, `joint_frames`, `jacobian` and
+`jacobian_tool` (one kernel, `_entry`, made once per result), take the packed chain
+(`dharm.kernels.packed`) and write into the caller's array: few arguments, no
+allocation, no result to box, for control loops that call them one configuration at a
 time. They return False (the output untouched) when q holds a NaN/inf, so that the
 caller names the bad entry without paying for a separate numpy check.
 """
@@ -14,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dharm.kernels import FK, FRAMES, JACOBIAN, JACOBIAN_TOOL
 from dharm.kernels._jit import njit
 
 
@@ -187,40 +189,38 @@ def kinds(chain):
     return codes
 
 
-@njit(cache=True, reads=("chain", "q"))
-def fk(chain, q, out):
-    """Write T_base_tool (4, 4) of one configuration q (n,) into out; False if q is not finite."""
-    if not finite(q):
-        return False
-    _fk_into(chain, kinds(chain), q, out)
-    return True
+def _entry(name: str, what: int, result: str):
+    # The kernel of (chain, q, out) for one result (`dharm.kernels.FK`, …). `what` is a
+    # constant of the closure: numba drops the other results' branches before typing (so
+    # `out` may be 2-D or 3-D) and caches the kernel like a plain one (its cache key holds
+    # the closure's values); the name gives it its own cache file (`chain.fk-…`).
+    def entry(chain, q, out):
+        if not finite(q):
+            return False
+        codes = kinds(chain)
+        if what == FRAMES:
+            _frames_into(chain, codes, q, out)
+        elif what == FK:
+            _fk_into(chain, codes, q, out)
+        else:
+            _jacobian_into(chain, codes, q, out, what == JACOBIAN_TOOL)
+        return True
+
+    entry.__name__ = entry.__qualname__ = name
+    entry.__doc__ = (
+        f"Write {result} of one configuration q (n,) into out; False if q is not finite."
+    )
+    return njit(cache=True, reads=("chain", "q"))(entry)
 
 
-@njit(cache=True, reads=("chain", "q"))
-def joint_frames(chain, q, out):
-    """Write the joint frames (n, 4, 4) of one configuration into out; False if q is not finite."""
-    if not finite(q):
-        return False
-    _frames_into(chain, kinds(chain), q, out)
-    return True
-
-
-@njit(cache=True, reads=("chain", "q"))
-def jacobian(chain, q, out):
-    """Write J (6, n) of one configuration, base axes, into out; False if q is not finite."""
-    if not finite(q):
-        return False
-    _jacobian_into(chain, kinds(chain), q, out, False)
-    return True
-
-
-@njit(cache=True, reads=("chain", "q"))
-def jacobian_tool(chain, q, out):
-    """Write J (6, n) of one configuration, tool axes, into out; False if q is not finite."""
-    if not finite(q):
-        return False
-    _jacobian_into(chain, kinds(chain), q, out, True)
-    return True
+# The entries' names, what they compute and what they write.
+_ENTRIES = {
+    "fk": (FK, "T_base_tool (4, 4)"),
+    "joint_frames": (FRAMES, "the joint frames (n, 4, 4)"),
+    "jacobian": (JACOBIAN, "J (6, n) in base axes"),
+    "jacobian_tool": (JACOBIAN_TOOL, "J (6, n) in tool axes"),
+}
+fk, joint_frames, jacobian, jacobian_tool = (_entry(k, *v) for k, v in _ENTRIES.items())
 
 
 def direct(kernel):
