@@ -13,16 +13,13 @@ from dharm.kernels._jit import njit
 from dharm.kernels.closed_form.subproblems import (
     G_SCALE,
     _euler,
-    _first_joint,
-    _joint2_frame,
     _mm,
     _mrz,
     _planar,
     _put,
     _rot,
-    _sub,
+    _shoulder,
     _tm,
-    _tv,
     _wrist_point,
 )
 
@@ -37,13 +34,11 @@ def spherical_6r(F, geo, T, q_ref, raw, flags):
     scale = geo[G_SCALE]
     c, R2, t2, R3, P3, k, RTe = _wrist_point(F, geo, T)  # c: the wrist centre
     R4, R5 = _rot(F[4]), _rot(F[5])
-    n1, q1a, q1b, f1 = _first_joint(F, c, k, scale, q_ref[0])
+    n1, shoulders, f1 = _shoulder(F, c, k, scale, q_ref[0])
     m = 0
     q = np.empty(6)
     for i in range(n1):
-        q1 = q1a if i == 0 else q1b
-        RW2, tW2 = _joint2_frame(F, q1)
-        c2 = _tv(RW2, _sub(c, tW2))
+        q1, RW2, c2 = shoulders[i]  # c2: the wrist centre in joint 2's frame
         n3, q2a, q3a, q2b, q3b, f2 = _planar(t2, R2, P3, c2, scale, q_ref[1])
         for j in range(n3):
             q2 = q2a if j == 0 else q2b

@@ -8,6 +8,9 @@ registers. The sub-problems:
   first axis (the elbow), then the first angle from the xy angles;
 - `_euler`:  Rz(a) · A · Rz(b) · B · Rz(c) = R (the wrist), `_euler_first` its first half
   Rz(a) · A · Rz(b) · u = w.
+
+`_planar` and `_euler_first` share their shape: an inner angle from `_trig_flagged`, then
+the outer angle that turns the point it gives onto a known direction (`_turns`).
 """
 
 from __future__ import annotations
@@ -194,6 +197,41 @@ def _trig(a, b, c, scale):
 
 
 @njit(cache=True)
+def _trig_flagged(a, b, c, scale):
+    """`_trig` with "any x" as the representative x = 0; return (count, x1, x2, flags).
+
+    count 0, 1 or 2; flags `ELBOW_SINGULAR` when x was undetermined.
+    """
+    n, x1, x2 = _trig(a, b, c, scale)
+    if n == -1:
+        return 1, 0.0, x2, ELBOW_SINGULAR
+    return n, x1, x2, 0
+
+
+@njit(cache=True)
+def _turns(n, v1, v2, target, on_axis, scale, ref, flags):
+    """Return (a1, a2, flags): Rz(a_i) turns v_i's xy part to the direction angle `target`.
+
+    For the first n ≤ 2 vectors (the others give 0). Where that xy part vanishes (or
+    `on_axis`), a_i is undetermined: a_i = ref and the flag `SHOULDER_SINGULAR` is set.
+    """
+    a1 = 0.0
+    a2 = 0.0
+    for i in range(n):
+        v = v1 if i == 0 else v2
+        if on_axis or np.hypot(v[0], v[1]) <= _TINY * scale:
+            a = ref
+            flags |= SHOULDER_SINGULAR
+        else:
+            a = target - np.arctan2(v[1], v[0])
+        if i == 0:
+            a1 = a
+        else:
+            a2 = a
+    return a1, a2, flags
+
+
+@njit(cache=True)
 def _euler_first(A, u, w, ref, scale):
     """Solve Rz(a) · A · Rz(b) · u = w (|u| = |w|); return (count, a1, b1, a2, b2, flags).
 
@@ -204,26 +242,10 @@ def _euler_first(A, u, w, ref, scale):
     ka = ax * u[0] + ay * u[1]
     kb = ay * u[0] - ax * u[1]
     kc = w[2] - az * u[2]
-    nb, b1, b2 = _trig(ka, kb, kc, scale)
-    flags = 0
-    if nb == -1:
-        nb = 1
-        b1 = 0.0
-        flags = ELBOW_SINGULAR
-    a1 = 0.0
-    a2 = 0.0
-    for i in range(nb):
-        b = b1 if i == 0 else b2
-        v = _mv(A, _rzv(b, u))
-        if np.hypot(v[0], v[1]) <= _TINY * scale:
-            a = ref
-            flags |= SHOULDER_SINGULAR
-        else:
-            a = np.arctan2(w[1], w[0]) - np.arctan2(v[1], v[0])
-        if i == 0:
-            a1 = a
-        else:
-            a2 = a
+    nb, b1, b2, flags = _trig_flagged(ka, kb, kc, scale)
+    v1 = _mv(A, _rzv(b1, u))
+    v2 = _mv(A, _rzv(b2, u)) if nb == 2 else v1
+    a1, a2, flags = _turns(nb, v1, v2, np.arctan2(w[1], w[0]), False, scale, ref, flags)
     return nb, a1, b1, a2, b2, flags
 
 
@@ -250,6 +272,16 @@ def _euler(A, B, R, ref):
 
 
 @njit(cache=True)
+def _elbow_point(tx, ty, R2, px, py, x3):
+    # The xy part of t + R2 · Rz(x3) · P (`_planar`), for R2 · e_z = ±e_z.
+    c = np.cos(x3)
+    s = np.sin(x3)
+    qx = c * px - s * py
+    qy = s * px + c * py
+    return tx + R2[0] * qx + R2[1] * qy, ty + R2[3] * qx + R2[4] * qy
+
+
+@njit(cache=True)
 def _planar(t2, R2, P3, p2, scale, ref):
     """Place point p2 = Rz(x2) · (t2 + R2 · Rz(x3) · P3), with R2 · e_z = ±e_z.
 
@@ -267,33 +299,11 @@ def _planar(t2, R2, P3, p2, scale, ref):
     ka = 2.0 * (ux * px + uy * py)
     kb = 2.0 * (uy * px - ux * py)
     kc = rho2 - (tx * tx + ty * ty) - (px * px + py * py)
-    n3, x3a, x3b = _trig(ka, kb, kc, scale * scale)
-    flags = 0
-    if n3 == -1:
-        n3 = 1
-        x3a = 0.0
-        flags = ELBOW_SINGULAR
-    x2a = 0.0
-    x2b = 0.0
-    target = np.arctan2(p2[1], p2[0])
+    n3, x3a, x3b, flags = _trig_flagged(ka, kb, kc, scale * scale)
+    wa = _elbow_point(tx, ty, R2, px, py, x3a)
+    wb = _elbow_point(tx, ty, R2, px, py, x3b) if n3 == 2 else wa
     on_axis = np.sqrt(rho2) <= _TINY * scale
-    for i in range(n3):
-        x3 = x3a if i == 0 else x3b
-        c = np.cos(x3)
-        s = np.sin(x3)
-        qx = c * px - s * py
-        qy = s * px + c * py
-        wx = tx + b00 * qx + b01 * qy
-        wy = ty + b10 * qx + b11 * qy
-        if on_axis or np.hypot(wx, wy) <= _TINY * scale:
-            x2 = ref
-            flags |= SHOULDER_SINGULAR
-        else:
-            x2 = target - np.arctan2(wy, wx)
-        if i == 0:
-            x2a = x2
-        else:
-            x2b = x2
+    x2a, x2b, flags = _turns(n3, wa, wb, np.arctan2(p2[1], p2[0]), on_axis, scale, ref, flags)
     return n3, x2a, x3a, x2b, x3b, flags
 
 
@@ -318,13 +328,23 @@ def _first_joint(F, p_world, k, scale, ref):
 
 
 @njit(cache=True)
-def _joint2_frame(F, q1):
-    # Rotation and origin of F_0 · Rz(q1) · F_1 (joint 2's frame, before its motion).
-    R0 = _rot(F[0])
-    RA = _mrz(R0, q1)
+def _joint2_frame(F, q1, p):
+    # (q1, rotation R of F_0 · Rz(q1) · F_1 (joint 2's frame, before its motion), p in it).
+    RA = _mrz(_rot(F[0]), q1)
     R = _mm(RA, _rot(F[1]))
     t = _add(_mv(RA, _trans(F[1])), _trans(F[0]))
-    return R, t
+    return q1, R, _tv(R, _sub(p, t))
+
+
+@njit(cache=True)
+def _shoulder(F, p, k, scale, ref):
+    """Solve joint 1 for a point p (base frame) [m]; return (count, (q1, R, p2) ×2, flags).
+
+    q1 puts p at coordinate k [m] along joint 2's axis (`_first_joint`); R is the rotation
+    of joint 2's frame F_0 · Rz(q1) · F_1 (before its motion), p2 the point p in it.
+    """
+    n1, q1a, q1b, f1 = _first_joint(F, p, k, scale, ref)
+    return n1, (_joint2_frame(F, q1a, p), _joint2_frame(F, q1b, p)), f1
 
 
 @njit(cache=True)

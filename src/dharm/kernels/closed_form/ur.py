@@ -13,8 +13,6 @@ from dharm.kernels._jit import njit
 from dharm.kernels.closed_form.subproblems import (
     G_SCALE,
     _euler,
-    _first_joint,
-    _joint2_frame,
     _mm,
     _mrz,
     _mt,
@@ -24,9 +22,9 @@ from dharm.kernels.closed_form.subproblems import (
     _rot,
     _rzm,
     _rzv,
+    _shoulder,
     _sub,
     _tm,
-    _tv,
     _wrist_point,
     _zangle,
 )
@@ -56,13 +54,11 @@ def ur_6r(F, geo, T, q_ref, raw, flags):
     d_local = _mv(SR4, delta5)  # Y − X in joint 2's frame, before Rz(φ)
     kY = kX + d_local[2]
     phi_ref = _zangle(_mt(_mrz(_mm(_mrz(_rzm(q_ref[1], R2), q_ref[2]), R3), q_ref[3]), S))
-    n1, q1a, q1b, f1 = _first_joint(F, Y, kY, scale, q_ref[0])
+    n1, shoulders, f1 = _shoulder(F, Y, kY, scale, q_ref[0])
     m = 0
     q = np.empty(6)
     for i in range(n1):
-        q1 = q1a if i == 0 else q1b
-        RW2, tW2 = _joint2_frame(F, q1)
-        Y2 = _tv(RW2, _sub(Y, tW2))
+        q1, RW2, Y2 = shoulders[i]  # Y2: Y in joint 2's frame
         nw, p1, a1, b1, p2, a2, b2, f2 = _euler(SR4, R5, _tm(RW2, RTe), phi_ref)
         for w in range(nw):
             phi = p1 if w == 0 else p2
