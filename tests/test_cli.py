@@ -272,7 +272,8 @@ def test_escape_error_says_what_to_change(monkeypatch, capsys):
     code, _, err = run(
         monkeypatch, capsys, "escape", "ur5", "2", "0", "0", "0", "0", "0", "--from", q
     )
-    assert code == 2 and "from T_target" in err and "dharm fk" in err
+    assert code == 2 and "the tool at --from is" in err and "dharm fk" in err
+    assert "from the target X Y Z ROLL PITCH YAW" in err and "q_now" not in err
     assert len(err.strip().splitlines()) == 1 and err.startswith("dharm: error:")
 
 
@@ -303,7 +304,7 @@ def test_escape_refuses_a_start_away_from_the_target(monkeypatch, capsys):
     code, out, err = run(
         monkeypatch, capsys, "escape", "ur5", *args, "--from", ",".join(map(str, q))
     )
-    assert code == 2 and out == "" and "60 mm" in err and "T_target" in err
+    assert code == 2 and out == "" and "60 mm" in err and "the target X Y Z" in err
     # Within the margin it runs.
     T[:3, 3] -= [0.058, 0, 0]
     xyz, rpy = dharm.se3.as_xyz_rpy(T)

@@ -371,7 +371,7 @@ CLI = {
     "an unknown command": (["no-such-command"], ("No such command", "no-such-command")),
     "the escape error": (
         ["escape", "ur5", "2", "0", "0", "0", "0", "0", "--from", "0,-1.2,1.4,-1.6,0.001,0.3"],
-        ("q_now", "at most margin = 5 mm", "is 2.67e+03 mm", "dharm fk"),
+        ("--from", "at most --margin = 5 mm", "is 2.67e+03 mm", "dharm fk"),
     ),
 }
 

@@ -19,6 +19,40 @@ app = typer.Typer(
 )
 
 
+def option_names(**names: str):
+    """Decorate a command so that its errors name the options the user typed.
+
+    The library names its parameters (``q_now: …``); a command passes them on from
+    options (``--from``). ``@option_names(q_now="--from", max_step="--max-step")``
+    rewrites each whole-word occurrence of a parameter in a DharmError's message; the
+    error keeps its class.
+    """
+    import functools
+    import re
+
+    from dharm.errors import DharmError
+
+    # Whole words only, and not inside a path or a dotted name (a file named seed.npz).
+    words = re.compile(
+        r"(?<![\w\-./\\])("
+        + "|".join(map(re.escape, sorted(names, key=len, reverse=True)))
+        + r")(?![\w\-/\\]|\.\w)"
+    )
+
+    def decorate(command):
+        @functools.wraps(command)
+        def run(*args, **kwargs):
+            try:
+                return command(*args, **kwargs)
+            except DharmError as exc:
+                exc.args = (words.sub(lambda m: names[m.group(1)], str(exc)),)
+                raise
+
+        return run
+
+    return decorate
+
+
 def console():
     from rich.console import Console
 

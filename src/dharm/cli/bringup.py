@@ -7,7 +7,7 @@ import inspect
 import typer
 
 from dharm.calibrate.identify import HOLDOUT
-from dharm.cli._common import app, joints_option, print_json
+from dharm.cli._common import app, joints_option, option_names, print_json
 from dharm.cli.options import DEG, JSON, ROBOT, TIP
 
 calibrate_app = typer.Typer(
@@ -25,6 +25,7 @@ MM = typer.Option(False, "--mm", help="Positions x y z in the file are in millim
 
 
 @app.command()
+@option_names(samples="--samples")
 def selftest(
     robot: str = ROBOT,
     tip: str = TIP,
@@ -83,6 +84,7 @@ def selftest(
 
 
 @app.command()
+@option_names(samples="--samples")
 def compare(
     a: str = typer.Argument(..., help="The model under test (its rows are named)."),
     b: str = typer.Argument(..., help="The reference model of the same arm."),

@@ -6,11 +6,12 @@ import sys
 
 import typer
 
-from dharm.cli._common import app, on_cluster, print_json
+from dharm.cli._common import app, on_cluster, option_names, print_json
 from dharm.cli.options import DASK, JSON
 
 
 @app.command()
+@option_names(dask="--dask")
 def check(
     tasks: list[str] = typer.Argument(
         None,

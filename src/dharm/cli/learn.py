@@ -4,11 +4,15 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import app, print_json
+from dharm.cli._common import app, option_names, print_json
 from dharm.cli.options import JSON, ROBOT, TIP
 
 
 @app.command()
+@option_names(
+    seed="--seed", hidden="--hidden", epochs="--epochs", p_weight="--p-weight",
+    time_limit="--time-limit", val_fraction="the validation share",
+)  # fmt: skip
 def learn(
     robot: str = ROBOT,
     samples: int = typer.Option(100_000, "--samples", help="Monte-Carlo samples to draw."),
@@ -25,9 +29,11 @@ def learn(
     as_json: bool = JSON,
 ) -> None:
     """Draw a data set, train the network on CPU, write the model (for ik warm_start)."""
+    from dharm.checks import check_count
     from dharm.errors import InputError
     from dharm.io.files import load
     from dharm.learn import HIDDEN, SEED_POSE_NOISE, make_dataset, train
+    from dharm.learn.training import check_options
 
     r = load(robot, tip=tip)
     try:
@@ -36,6 +42,12 @@ def learn(
         raise InputError(
             f"--hidden: expected comma-separated widths such as 128,64, got {hidden!r}"
         ) from None
+    # Every option is checked before the data set is drawn: a typo fails in a second,
+    # not after minutes of sampling.
+    n = check_count(samples, name="--samples", lo=1) * (1 + check_count(augment, name="--augment"))
+    check_options(
+        n, hidden=widths, epochs=epochs, p_weight=p_weight, seed=seed, time_limit=time_limit
+    )
     show = not as_json
     data = make_dataset(
         r,

@@ -14,6 +14,7 @@ from dharm.cli._common import (
     joints_option,
     numbers,
     on_cluster,
+    option_names,
     print_json,
     target_pose,
 )
@@ -56,6 +57,7 @@ def measures(r, qv, *, deg: bool, as_json: bool) -> None:
 
 
 @app.command(name="map")
+@option_names(joint="--joints", dask="--dask", **{"pass a larger max_points": "lower --res"})
 def map_command(
     robot: str = ROBOT,
     joints: str = typer.Option(
@@ -158,6 +160,10 @@ def _plot_map(smap, png) -> None:
 
 
 @app.command(context_settings=NUMBERS)
+@option_names(
+    q_now="--from", T_target="the target X Y Z ROLL PITCH YAW", margin="--margin", max_step="--max-step",
+    measure="--measure",
+)  # fmt: skip
 def escape(
     robot: str = ROBOT,
     pose_values: list[float] = typer.Argument(
@@ -211,6 +217,7 @@ def escape(
 
 
 @app.command()
+@option_names(seeds="--seeds", dask="--dask")
 def singularities(
     robot: str = ROBOT,
     seeds: int = typer.Option(256, "--seeds", help="Random starts of the search."),

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import typer
 
-from dharm.cli._common import app, robot_at
+from dharm.cli._common import app, option_names, robot_at
 from dharm.cli.options import DEG, NUMBERS, ROBOT, TIP, Q
 
 
 @app.command(context_settings=NUMBERS)
+@option_names(frame_size="--frame-size")
 def show(
     robot: str = ROBOT,
     q: list[float] = Q,
@@ -37,6 +38,7 @@ def show(
 
 
 @app.command(name="animate")
+@option_names(fps="--fps", frames="--frames")
 def animate_command(
     trajectory: str = typer.Argument(
         ..., help="Joint trajectory CSV (as `dharm check --out` writes it)."

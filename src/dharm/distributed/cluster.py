@@ -60,6 +60,12 @@ def connect(spec, *, timeout: float = 10.0):
     address = spec if "://" in spec else f"tcp://{spec}"
     try:
         return distributed.Client(address, timeout=timeout), True
+    # distributed's own words for an address it cannot parse (it asserts on some, '::').
+    except (ValueError, AssertionError) as exc:
+        raise InputError(
+            f"dask: expected a Client, 'local', 'local:N' or a scheduler address host:port, "
+            f"got {spec!r} ({exc})"
+        ) from None
     except (OSError, TimeoutError) as exc:
         raise ClusterError(
             f"dask: no scheduler answered at {address} within {timeout:g} s ({exc}); "

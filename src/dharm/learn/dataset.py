@@ -223,6 +223,7 @@ def make_dataset(
     p_max = _check_fraction(p_max, "p_max")
     if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
         raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
+    seed = check_count(seed, name="seed")  # numpy refuses a negative seed in its own words
     rng = np.random.default_rng(seed)
     q_home = home(robot, seed=seed)
     # Each chunk draws from its own seeds, so a chunk gives the same samples wherever it runs.

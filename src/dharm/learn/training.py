@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dharm.checks import check_count
 from dharm.errors import InputError
 from dharm.kernels.defaults import P_WARNING
 from dharm.learn.dataset import Dataset
@@ -85,6 +86,52 @@ class _Settings:
     progress: bool
 
 
+def check_options(n_samples: int, **options) -> None:
+    """Raise InputError for the first of `train`'s keyword options it would refuse.
+
+    `options` as `train` takes them (the rest at `train`'s defaults), for a data set of
+    `n_samples` samples: `dharm learn` checks them before drawing the data set, so that
+    a bad option fails in a second, not after minutes of sampling.
+    """
+    import inspect
+
+    params = inspect.signature(train).parameters
+    defaults = {k: p.default for k, p in params.items() if p.kind is p.KEYWORD_ONLY}
+    for name in options.keys() - defaults.keys():
+        raise InputError(f"{name}: not an option of train; expected some of {sorted(defaults)}")
+    _settings(n_samples, {**defaults, **options})
+
+
+def _settings(n_samples: int, o: dict) -> _Settings:
+    # `train`'s options `o` (by name), checked, for a data set of n_samples samples.
+    val_fraction = _check_number(o["val_fraction"], "val_fraction", 0, inclusive=False)
+    n_val = int(round(n_samples * val_fraction))
+    if not 0 < n_val < n_samples:
+        raise InputError(
+            f"val_fraction: {val_fraction:g} of {n_samples} samples holds out {n_val} for "
+            "validation; expected at least one sample for validation and one for training "
+            "(draw more samples)"
+        )
+    return _Settings(
+        widths=_check_hidden(o["hidden"]),
+        epochs=_check_number(o["epochs"], "epochs", 1, integer=True),
+        batch_size=_check_number(o["batch_size"], "batch_size", 1, integer=True),
+        lr=_check_number(o["lr"], "lr", 0, inclusive=False),
+        p_weight=_check_number(o["p_weight"], "p_weight", 0),
+        pose_weight=_check_number(o["pose_weight"], "pose_weight", 0),
+        p_threshold=_check_number(o["p_threshold"], "p_threshold", 0),
+        n_val=n_val,
+        patience=_check_number(o["patience"], "patience", 1, integer=True),
+        seed=check_count(o["seed"], name="seed"),
+        time_limit=(
+            None
+            if o["time_limit"] is None
+            else _check_number(o["time_limit"], "time_limit", 0, inclusive=False)
+        ),
+        progress=o["progress"],
+    )
+
+
 def train(
     robot,
     data: Dataset,
@@ -108,8 +155,8 @@ def train(
     split; `patience`: epochs without a better validation loss before stopping;
     `time_limit` [s]: stop after the epoch that passes it. `p_weight` = 0 trains
     without the parallel-index penalty; `pose_weight` > 0 adds the proposal's pose error
-    (see `POSE_WEIGHT`). Raises InputError on bad options or a data set
-    made for another arm.
+    (see `POSE_WEIGHT`). `seed`: an integer ≥ 0. Raises InputError on bad options or a
+    data set made for another arm.
     """
     import torch
 
@@ -119,30 +166,12 @@ def train(
         raise InputError(
             f"data: expected samples for {robot.name} ({robot.n} joints), got {data.robot_name} {data.q.shape}"
         )
-    val_fraction = _check_number(val_fraction, "val_fraction", 0, inclusive=False)
-    n_val = int(round(len(data) * val_fraction))
-    if not 0 < n_val < len(data):
-        raise InputError(
-            f"val_fraction: expected a split with samples on both sides of {len(data)}, got {val_fraction}"
-        )
-    cfg = _Settings(
-        widths=_check_hidden(hidden),
-        epochs=_check_number(epochs, "epochs", 1, integer=True),
-        batch_size=_check_number(batch_size, "batch_size", 1, integer=True),
-        lr=_check_number(lr, "lr", 0, inclusive=False),
-        p_weight=_check_number(p_weight, "p_weight", 0),
-        pose_weight=_check_number(pose_weight, "pose_weight", 0),
-        p_threshold=_check_number(p_threshold, "p_threshold", 0),
-        n_val=n_val,
-        patience=_check_number(patience, "patience", 1, integer=True),
-        seed=seed,
-        time_limit=(
-            None
-            if time_limit is None
-            else _check_number(time_limit, "time_limit", 0, inclusive=False)
-        ),
-        progress=progress,
-    )
+    options = dict(
+        hidden=hidden, epochs=epochs, batch_size=batch_size, lr=lr, p_weight=p_weight,
+        pose_weight=pose_weight, p_threshold=p_threshold, val_fraction=val_fraction,
+        patience=patience, seed=seed, time_limit=time_limit, progress=progress,
+    )  # fmt: skip
+    cfg = _settings(len(data), options)
 
     threads = torch.get_num_threads()
     # One thread: these tensors are small, and on a shared machine a second torch thread
