@@ -57,13 +57,14 @@ class Numerical(IKMethod):
         self._n = robot.n
         self._width = robot.n + N_STATS
 
-    def _record(self, restarts: int, seed: int) -> np.ndarray:
+    def _record(self, restarts: int, seed: int, restart_mid: bool = True) -> np.ndarray:
         # The kernels' options record (`dharm.kernels.ik_options`) with these restarts.
         o = self.options
         return ik_options(
             tol_pos=o.tol_pos, tol_rot=o.tol_rot, weights=self._w,
             max_iterations=o.max_iterations, restarts=restarts, seed=seed,
             joint_limits=o.joint_limits, reach=self._reach, pose_tol=POSE_TOLERANCE,
+            restart_mid=restart_mid,
         )  # fmt: skip
 
     def _deadline(self):
@@ -84,7 +85,8 @@ class Numerical(IKMethod):
             if self._k.pose_status(T, POSE_TOLERANCE) != 0:
                 return None  # refused: the front end's checks explain
             deadline = self._deadline()
-            q, st = self._rounds_one(T, q0, deadline)
+            Q, S = self._rounds(self._call_one, T[None], q0[None], deadline)
+            q, st = Q[0], S[0]
         s = st.tolist()
         if s[S_STATUS] == self._non_finite:
             return None  # refused (T not a pose, q0 not finite): the front end's checks explain
@@ -105,52 +107,38 @@ class Numerical(IKMethod):
             self.robot, T, q, st, self._w, o.tol_pos, o.tol_rot, o.joint_limits, ran_out
         )
 
-    def _call(self, kernel, T, q, restarts, seed):
+    def _call(self, kernel, T, q, restarts, seed, restart_mid=True):
         # One solve kernel (single or batch) on this robot and these options.
-        return kernel(self._chain, self._qlim, self._record(restarts, seed), T, q)
+        return kernel(self._chain, self._qlim, self._record(restarts, seed, restart_mid), T, q)
 
-    def _call_one(self, T, q, restarts, seed):
-        return self._call(self._k.solve, T, q, restarts, seed)
+    def _call_one(self, T, Q0, restarts, seed, restart_mid=True):
+        # The single-target kernel on a stack of one: (1, 4, 4), (1, n) -> (1, n), (1, N_STATS).
+        q, st = self._call(self._k.solve, T[0], Q0[0], restarts, seed, restart_mid)
+        return q[None], st[None]
 
-    def _rounds_one(self, T, q0, deadline):
-        restarts = self.options.restarts
-        if deadline is None:
-            return self._call_one(T, q0, restarts, self.options.seed)
-        # With a time budget, restarts run in small rounds and the clock is read between them.
-        q, st = self._call_one(T, q0, 0, self.options.seed)
-        done = 0
-        seed = self.options.seed
-        while (
-            st[S_STATUS] != self._converged and done < restarts and time.perf_counter() < deadline
-        ):
-            step = min(4, restarts - done)
-            q2, s2 = self._call_one(T, q, step, seed + done + 1)
-            done += step
-            iterations = st[S_ITERATIONS] + s2[S_ITERATIONS]
-            if s2[S_STATUS] == self._converged or s2[S_POS] + s2[S_ROT] < st[S_POS] + st[S_ROT]:
-                q, st = q2, s2
-            st[S_ITERATIONS], st[S_RESTARTS] = iterations, done
-        return q, st
-
-    def _call_batch(self, T, Q0, restarts, seed):
+    def _call_batch(self, T, Q0, restarts, seed, restart_mid=True):
         k = self._k
         kernel = k.solve_batch if len(T) >= PARALLEL_IK_FROM else k.solve_batch_serial
-        return self._call(kernel, T, Q0, restarts, seed)
+        return self._call(kernel, T, Q0, restarts, seed, restart_mid)
 
-    def _rounds_batch(self, T, Q0, deadline):
+    def _rounds(self, call, T, Q0, deadline):
+        # Solve the stack T (N, 4, 4) from Q0 (N, n) with `call` (`_call_one` or
+        # `_call_batch`); return (Q, S).
         restarts = self.options.restarts
-        if deadline is None:
-            return self._call_batch(T, Q0, restarts, self.options.seed)
-        # Rounds over the unsolved targets, so that a time budget stops between rounds.
-        Q, S = self._call_batch(T, Q0, 0, self.options.seed)
-        done = 0
         seed = self.options.seed
+        if deadline is None:
+            return call(T, Q0, restarts, seed)
+        # With a time budget, restarts run in small rounds over the unsolved targets and
+        # the clock is read between them; each round starts from the best q so far, and
+        # only the first starts a restart from the middle of the limits.
+        Q, S = call(T, Q0, 0, seed)
+        done = 0
         while done < restarts and time.perf_counter() < deadline:
             todo = np.flatnonzero(S[:, S_STATUS] != self._converged)
             if todo.size == 0:
                 break
             step = min(4, restarts - done)
-            Q2, S2 = self._call_batch(T[todo], Q[todo], step, seed + done + 1)
+            Q2, S2 = call(T[todo], Q[todo], step, seed + done + 1, done == 0)
             done += step
             iterations = S[todo, S_ITERATIONS] + S2[:, S_ITERATIONS]
             better = (S2[:, S_STATUS] == self._converged) | (
@@ -164,7 +152,7 @@ class Numerical(IKMethod):
 
     def solve_batch(self, T, Q0) -> Batch:
         deadline = self._deadline()
-        Q, S = self._rounds_batch(T, Q0, deadline)
+        Q, S = self._rounds(self._call_batch, T, Q0, deadline)
         o = self.options
         ok = (
             (S[:, S_MPOS] <= o.tol_pos)

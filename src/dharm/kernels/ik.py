@@ -104,18 +104,33 @@ def _solve_into(F, types, qlim, o, T, q0, q_out, stats, q, best, held, work):
     for r in range(3):
         for c in range(4):
             state, u = _splitmix(state ^ np.uint64(np.int64(T[r, c] * 1e12) & 0x7FFFFFFFFFFFFFFF))
+    # The first restart starts from the middle of the limits (unless the start was
+    # there already): from there a descent meets the target more often than from a
+    # random draw (LWR4: 9.2 against 12.3 iterations per solve; Panda: 16 against 28).
+    mid = 1 if o.restart_mid else 0
+    if mid:
+        same = True
+        for i in range(n):
+            v = _limit(q0[i], qlim[i, 0], qlim[i, 1], types[i] == 0) if limits else q0[i]
+            if abs(v - 0.5 * (qlim[i, 0] + qlim[i, 1])) > 1e-9:
+                same = False
+        if same:
+            mid = 0
     for attempt in range(restarts + 1):
         if attempt == 0:
             for i in range(n):
                 q[i] = _limit(q0[i], qlim[i, 0], qlim[i, 1], types[i] == 0) if limits else q0[i]
+        elif attempt == mid:
+            for i in range(n):
+                q[i] = 0.5 * (qlim[i, 0] + qlim[i, 1])
         else:
             for i in range(n):
                 state, u = _splitmix(state)
                 q[i] = qlim[i, 0] + u * (qlim[i, 1] - qlim[i, 0])
-        # Every other restart descends without the limits and then wraps the revolute
-        # joints into them by whole turns: clamping can trap a descent against a limit
-        # that a free descent walks around.
-        free = limits and attempt % 2 == 1
+        # Every other random restart descends without the limits and then wraps the
+        # revolute joints into them by whole turns: clamping can trap a descent against a
+        # limit that a free descent walks around.
+        free = limits and attempt > mid and (attempt - mid) % 2 == 1
         it, pos, ang, ok = descend(
             F, types, T, q, qlim, w, held, o.tol_pos, o.tol_rot, o.max_iterations,
             limits and not free, work,

@@ -12,7 +12,8 @@ inf: no bound); pose_tol [-], how far T may be from a homogeneous transform;
 weights (6,) [-], the residual rows [vx vy vz wx wy wz] (0 leaves a row out);
 max_iterations, iterations per descent; restarts, random restarts after the first;
 seed, the restart stream's seed; joint_limits, whether the search and the answer stay
-inside the limits. Needs numpy only: the front end builds records without numba.
+inside the limits; restart_mid, whether the first restart starts from the middle of the
+limits (the others are random draws). Needs numpy only: the front end builds records without numba.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ IK_OPTIONS = np.dtype(
         ("restarts", np.int64),
         ("seed", np.uint64),
         ("joint_limits", np.bool_),
+        ("restart_mid", np.bool_),
     ],
     align=True,
 )
@@ -51,6 +53,7 @@ def ik_options(
     joint_limits: bool,
     reach: float = math.inf,
     pose_tol: float = 1e-6,
+    restart_mid: bool = True,
 ) -> np.ndarray:
     """Return a read-only (1,) `IK_OPTIONS` array holding these values (already validated)."""
     a = np.zeros(1, dtype=IK_OPTIONS)
@@ -64,5 +67,6 @@ def ik_options(
     r["restarts"] = restarts
     r["seed"] = seed
     r["joint_limits"] = bool(joint_limits)
+    r["restart_mid"] = bool(restart_mid)
     a.flags.writeable = False
     return a

@@ -12,8 +12,8 @@ set). Joints marked `held` never move: the descent runs over the others alone.
 
 Entry points: `workspace(n)` makes the scratch arrays of a descent (reuse them across
 calls), `descend(...)` runs one descent in place, `descend_once(...)` (Python) runs one
-from a copy of q0 and returns the result, `polish(...)` runs descend's steps with no
-limit or held joint (a much smaller compile, for the closed-form polish).
+from a copy of q0 and returns the result, `polish(...)` runs the same loop with no limit
+or held joint (a much smaller compile, for the closed-form polish).
 
 Units: F, T in [m]; q in [rad] (revolute) or [m] (prismatic); tolerances [m], [rad].
 """
@@ -31,10 +31,13 @@ __all__ = ["descend", "descend_once", "limit", "polish", "workspace"]
 TWO_PI = 2.0 * np.pi
 LAMBDA_MIN = 1e-10
 
-#: Stall test: every STALL_WINDOW iterations the error must have dropped below
-#: STALL_RATIO times its value at the last test, or the descent gives up.
-STALL_WINDOW = 6
-STALL_RATIO = 0.3
+#: Stall test: after STALL_FIRST iterations and then every STALL_WINDOW iterations the
+#: error must have dropped below STALL_RATIO times its value at the last test (at the
+#: start, first), or the descent gives up. Chosen on LWR4 and Panda descents from random
+#: and mid-limit starts (iterations per solve until success; 6, 6, 0.3 before).
+STALL_FIRST = 6
+STALL_WINDOW = 3
+STALL_RATIO = 0.5
 #: A descent whose |Δp| + angle is below POLISH_BELOW [m + rad] may run POLISH_FACTOR
 #: times the iteration budget.
 POLISH_BELOW = 1e-3
@@ -93,10 +96,18 @@ def _normal_equations(J, w, e, lam, H0, g):
 def _active_step(H0, g, q, qlim, held, limits, H, gf, free, dq):
     # Solve for dq over the free joints. Active set: a joint resting on a limit whose
     # step points outwards is held still and the step re-solved for the others
-    # (clamping alone stalls there). Returns False when the system is not SPD.
+    # (clamping alone stalls there). Returns False when the system is not SPD. H0 may be
+    # overwritten.
     n = q.shape[0]
+    edge = False
     for i in range(n):
         free[i] = not held[i]
+        if held[i] or (limits and (q[i] <= qlim[i, 0] or q[i] >= qlim[i, 1])):
+            edge = True
+    if not edge:
+        # Nothing held and no joint on a limit (the common case): the active set stays
+        # empty, so H0 is solved in place (the next iteration rebuilds it), no copy.
+        return cholesky_solve(H0, g, n, dq)
     solved = False
     for _ in range(3):
         for i in range(n):
@@ -118,16 +129,10 @@ def _active_step(H0, g, q, qlim, held, limits, H, gf, free, dq):
     return solved
 
 
-@njit(cache=True, reads=("F", "types", "T", "qlim", "w", "held"))
-def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
-    """Run LM from q (n,) toward T (4, 4), q updated in place; return (iterations, |Δp|, angle, ok).
-
-    qlim (n, 2) bounds the joints when `limits`; w (6,) weights the task rows (a zero
-    weight drops the row from the descent and from the success test); held (n,) bool
-    marks joints that never move; tol_pos [m] and tol_rot [rad] end the descent;
-    max_iter its budget (up to POLISH_FACTOR times more close to the target); work the
-    scratch of `workspace(n)`.
-    """
+@njit(cache=True)
+def _run(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
+    # The descent of `descend` and `polish`. Passed None, `held` compiles no active set
+    # and `qlim` no limit (numba prunes those branches): `polish`'s smaller compile.
     n = types.shape[0]
     A, J, e, e_new, H, g, dq, q_new, A_new, H0, gf, free, J_new = work
     _pose_jacobian(F, types, q, A, J)
@@ -142,7 +147,7 @@ def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, w
         mp, mr = masked_errors(e, w)
         if mp <= tol_pos and mr <= tol_rot:
             return it, pos, ang, True
-        if it > 0 and it % STALL_WINDOW == 0:
+        if it >= STALL_FIRST and (it - STALL_FIRST) % STALL_WINDOW == 0:
             # A descent whose error has not fallen below STALL_RATIO of its value a window
             # ago is caught in a local minimum or against a limit: a restart is cheaper.
             if E > STALL_RATIO * E_check and pos + ang > POLISH_BELOW:
@@ -150,12 +155,19 @@ def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, w
             E_check = E
         it += 1
         _normal_equations(J, w, e, mu * E + LAMBDA_MIN, H0, g)
-        if not _active_step(H0, g, q, qlim, held, limits, H, gf, free, dq):
+        if held is None:
+            solved = cholesky_solve(H0, g, n, dq)
+        else:
+            solved = _active_step(H0, g, q, qlim, held, limits, H, gf, free, dq)
+        if not solved:
             mu *= 4.0
             continue
         for i in range(n):
             v = q[i] + dq[i]
-            q_new[i] = limit(v, qlim[i, 0], qlim[i, 1], types[i] == 0) if limits else v
+            if qlim is None:
+                q_new[i] = v
+            else:
+                q_new[i] = limit(v, qlim[i, 0], qlim[i, 1], types[i] == 0) if limits else v
         # The trial's Jacobian is computed with its pose: most trials are accepted.
         _pose_jacobian(F, types, q_new, A_new, J_new)
         pos_new, ang_new = pose_residual(T, A_new, e_new)
@@ -177,98 +189,54 @@ def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, w
     return it, pos, ang, mp <= tol_pos and mr <= tol_rot
 
 
+@njit(cache=True, reads=("F", "types", "T", "qlim", "w", "held"))
+def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
+    """Run LM from q (n,) toward T (4, 4), q updated in place; return (iterations, |Δp|, angle, ok).
+
+    qlim (n, 2) bounds the joints when `limits`; w (6,) weights the task rows (a zero
+    weight drops the row from the descent and from the success test); held (n,) bool
+    marks joints that never move; tol_pos [m] and tol_rot [rad] end the descent;
+    max_iter its budget (up to POLISH_FACTOR times more close to the target); work the
+    scratch of `workspace(n)`.
+    """
+    return _run(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work)
+
+
 @njit(cache=True, reads=("F", "types", "T", "w"))
 def polish(F, types, T, q, w, tol_pos, tol_rot, max_iter):
     """`descend` without limits or held joints: q (n,) polished toward T in place.
 
-    The same steps, bit for bit, as ``descend(..., held=none, limits=False)`` (the same
-    λ schedule, normal equations and Cholesky solve; no active set, since nothing is
-    held or bounded), for the closed-form solvers' candidates that lost digits near a
-    singularity: this costs about a quarter of `descend`'s compile, which a closed-form
-    arm otherwise pays only for this. Returns True when the tolerances are met.
+    The same steps as ``descend(..., held=none, limits=False)`` (one loop, `_run`; the
+    same λ schedule, normal equations and Cholesky solve, with no active set since
+    nothing is held or bounded), for the closed-form solvers' candidates that lost digits
+    near a singularity: compiled without the active set and the limits, it costs about
+    a quarter of `descend`'s compile, which a closed-form arm otherwise pays only for
+    this. Returns True when the tolerances are met.
     """
-    n = types.shape[0]
-    A = np.empty((3, 4))
-    A_new = np.empty((3, 4))
-    J = np.empty((6, n))
-    J_new = np.empty((6, n))
-    e = np.empty(6)
-    e_new = np.empty(6)
-    H = np.empty((n, n))
-    g = np.empty(n)
-    dq = np.empty(n)
-    q_new = np.empty(n)
-    _pose_jacobian(F, types, q, A, J)
-    pos, ang = pose_residual(T, A, e)
-    E = _energy(e, w)
-    mu = 0.1
-    it = 0
-    E_check = E
-    while it < max_iter or (it < POLISH_FACTOR * max_iter and pos + ang < POLISH_BELOW):
-        mp, mr = masked_errors(e, w)
-        if mp <= tol_pos and mr <= tol_rot:
-            return True
-        if it > 0 and it % STALL_WINDOW == 0:
-            if E > STALL_RATIO * E_check and pos + ang > POLISH_BELOW:
-                break
-            E_check = E
-        it += 1
-        _normal_equations(J, w, e, mu * E + LAMBDA_MIN, H, g)
-        if not cholesky_solve(H, g, n, dq):
-            mu *= 4.0
-            continue
-        for i in range(n):
-            q_new[i] = q[i] + dq[i]
-        _pose_jacobian(F, types, q_new, A_new, J_new)
-        pos_new, ang_new = pose_residual(T, A_new, e_new)
-        E_new = _energy(e_new, w)
-        if E_new < E:
-            for i in range(n):
-                q[i] = q_new[i]
-            E = E_new
-            pos, ang = pos_new, ang_new
-            J, J_new = J_new, J
-            A, A_new = A_new, A
-            e, e_new = e_new, e
-            mu = max(mu * 0.5, 1e-6)
-        else:
-            mu *= 4.0
-            if mu > 1e8:
-                break
-    mp, mr = masked_errors(e, w)
-    return mp <= tol_pos and mr <= tol_rot
+    work = workspace(types.shape[0])
+    return _run(F, types, T, q, None, w, None, tol_pos, tol_rot, max_iter, False, work)[3]
 
 
 @njit(cache=True)
 def workspace(n):
     """Return the scratch arrays of `descend` for an n-joint chain (a tuple; reuse it).
 
-    The float arrays are views of one buffer: two allocations instead of thirteen.
+    Five allocations and no reshape: the pairs of matrices are the two halves of one
+    3-D array, the vectors views of one buffer (a reshaped view costs more than an
+    allocation here).
     """
-    buf = np.empty(36 + 12 * n + 2 * n * n + 4 * n)
-    a = 0
-    A = buf[a : a + 12].reshape((3, 4))
-    a += 12
-    J = buf[a : a + 6 * n].reshape((6, n))
-    a += 6 * n
-    e = buf[a : a + 6]
-    e_new = buf[a + 6 : a + 12]
-    a += 12
-    H = buf[a : a + n * n].reshape((n, n))
-    a += n * n
-    g = buf[a : a + n]
-    dq = buf[a + n : a + 2 * n]
-    q_new = buf[a + 2 * n : a + 3 * n]
-    a += 3 * n
-    A_new = buf[a : a + 12].reshape((3, 4))
-    a += 12
-    H0 = buf[a : a + n * n].reshape((n, n))
-    a += n * n
-    gf = buf[a : a + n]
-    a += n
-    J_new = buf[a : a + 6 * n].reshape((6, n))
+    P = np.empty((2, 3, 4))
+    M = np.empty((2, 6, n))
+    S = np.empty((2, n, n))
+    v = np.empty(12 + 4 * n)
+    e = v[0:6]
+    e_new = v[6:12]
+    g = v[12 : 12 + n]
+    dq = v[12 + n : 12 + 2 * n]
+    q_new = v[12 + 2 * n : 12 + 3 * n]
+    gf = v[12 + 3 * n : 12 + 4 * n]
     free = np.empty(n, dtype=np.bool_)
-    return (A, J, e, e_new, H, g, dq, q_new, A_new, H0, gf, free, J_new)
+    return (P[0], M[0], e, e_new, S[0], g, dq, q_new, P[1], S[1], gf, free, M[1])
 
 
 def descend_once(F, types, T, q0, qlim, w, held, tol_pos, tol_rot, max_iter, limits):
