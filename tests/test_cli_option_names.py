@@ -54,12 +54,19 @@ CASES = {
     "learn --seed": (["learn", "ur5", "--seed", "-1", "--out", "m.npz"], "--seed: expected", []),
     "learn --epochs": (["learn", "ur5", "--epochs", "0", "--out", "m.npz"], "--epochs:", []),
     "learn --p-weight": (["learn", "ur5", "--p-weight", "-1", "--out", "m.npz"], "--p-weight:", []),
+    "info --tip on a built-in": (["info", "ur5", "--tip", "tool0"], "--tip picks links of a", []),
     "learn --time-limit": (
         ["learn", "ur5", "--time-limit", "0", "--out", "m.npz"],
         "--time-limit:",
         [],
     ),
 }
+
+
+def _pr2():
+    from _vendor_arms import ROBOTS_DIR
+
+    return str(ROBOTS_DIR / "pr2_description" / "urdf" / "pr2.urdf")
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -93,7 +100,20 @@ def test_only_whole_parameter_names_are_rewritten():
         ("n: expected 1, got seed.", "--samples: expected 1, got --seed."),
         ("/tmp/seed/n.npz: cannot write seed.npz", "/tmp/seed/n.npz: cannot write seed.npz"),
         ("seeds, n_val, max-n and dharm.seed stay", "seeds, n_val, max-n and dharm.seed stay"),
+        ("a link 'seed' or \"n\" keeps its name", "a link 'seed' or \"n\" keeps its name"),
     ):
         with pytest.raises(InputError) as info:
             command(text)
         assert str(info.value) == expected
+
+
+def test_a_branching_urdf_asks_for_the_tip_option(monkeypatch, capsys):
+    # PR2 (example-robot-data) branches at its base: the message lists the tips and asks
+    # for --tip, the option, not tip_link, the Python keyword.
+    monkeypatch.setattr(sys, "argv", ["dharm", "info", _pr2()])
+    with pytest.raises(SystemExit) as info:
+        cli.main()
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and err.count("dharm: error:") == 1
+    assert "pass --tip, one of the candidate tip links" in err and "l_gripper_palm_link" in err
+    assert "tip_link" not in err

@@ -12,7 +12,7 @@ import sys
 import warnings
 
 from dharm.cli import bringup, check, kinematics, learn, models, singularity, viz  # noqa: F401  (register commands)
-from dharm.cli._common import app
+from dharm.cli._common import SHARED_NAMES, app, renamed
 from dharm.errors import DharmError
 
 __all__ = ["app", "main"]
@@ -104,7 +104,7 @@ def _main(argv: list[str] | None) -> None:
     except (typer.Abort, KeyboardInterrupt):
         _interrupted()
     except DharmError as exc:
-        _fail(str(exc))
+        _fail(renamed(str(exc), SHARED_NAMES))
     except BrokenPipeError:  # `dharm … | head`
         sys.exit(1)
     except Exception as exc:  # a bug in dharm: still one line, and how to see more

@@ -19,25 +19,36 @@ app = typer.Typer(
 )
 
 
+#: Parameters that every command passes on from a shared option (`dharm.cli.options`).
+SHARED_NAMES = {"tip_link": "--tip", "load: tip": "--tip"}
+
+
+def renamed(text: str, names: dict[str, str]) -> str:
+    """Return `text` with each whole-word parameter in `names` replaced by its option.
+
+    Not inside a path, a dotted or a quoted name (a file seed.npz, a link 'tip_link').
+    """
+    import re
+
+    words = re.compile(
+        r"(?<![\w\-./\\'\"])("
+        + "|".join(map(re.escape, sorted(names, key=len, reverse=True)))
+        + r")(?![\w\-/\\'\"]|\.\w)"
+    )
+    return words.sub(lambda m: names[m.group(1)], text)
+
+
 def option_names(**names: str):
     """Decorate a command so that its errors name the options the user typed.
 
     The library names its parameters (``q_now: …``); a command passes them on from
     options (``--from``). ``@option_names(q_now="--from", max_step="--max-step")``
-    rewrites each whole-word occurrence of a parameter in a DharmError's message; the
-    error keeps its class.
+    rewrites each whole-word occurrence of a parameter in a DharmError's message (see
+    `renamed`); the error keeps its class. `SHARED_NAMES` are rewritten for every command.
     """
     import functools
-    import re
 
     from dharm.errors import DharmError
-
-    # Whole words only, and not inside a path or a dotted name (a file named seed.npz).
-    words = re.compile(
-        r"(?<![\w\-./\\])("
-        + "|".join(map(re.escape, sorted(names, key=len, reverse=True)))
-        + r")(?![\w\-/\\]|\.\w)"
-    )
 
     def decorate(command):
         @functools.wraps(command)
@@ -45,7 +56,7 @@ def option_names(**names: str):
             try:
                 return command(*args, **kwargs)
             except DharmError as exc:
-                exc.args = (words.sub(lambda m: names[m.group(1)], str(exc)),)
+                exc.args = (renamed(str(exc), names),)
                 raise
 
         return run

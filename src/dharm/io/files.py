@@ -25,7 +25,11 @@ def load(name_or_path, *, tip=None, base=None):
 
         return load_urdf(p, base_link=base, tip_link=tip)
     if tip is not None or base is not None:
-        raise InputError(f"load: tip/base pick links of a URDF file, but {text!r} is not a .urdf")
+        which = "tip" if base is None else "base" if tip is None else "tip and base"
+        raise InputError(
+            f"load: {which} picks links of a URDF file, but {text!r} is not a .urdf "
+            "(a built-in or robot file has one chain)"
+        )
     if suffix in ROBOT_FILE_SUFFIXES:
         return read_robot_file(p)
     if p.exists():
