@@ -179,6 +179,13 @@ def _strict_json(text):
     return json.loads(text, parse_constant=refuse)
 
 
+def test_fk_prints_no_negative_zero(monkeypatch, capsys):
+    """A coordinate of about -1e-17 (Panda's y here) once printed as -0.000000."""
+    code, out, _ = run(monkeypatch, capsys, "fk", "panda", "0", "0", "0", "-1.5", "0", "1.5", "0.7")
+    assert code == 0 and "0.547702  0.000000" in out
+    assert "-0.000000" not in out
+
+
 def test_angles_outside_the_limits_ask_about_deg(monkeypatch, capsys):
     code, out, err = run(monkeypatch, capsys, "fk", "ur5", "0", "-90", "0", "-90", "0", "0")
     assert code == 2 and out == "" and err.count("\n") == 1

@@ -31,9 +31,8 @@ def fk(r, qv, *, deg: bool, as_json: bool) -> None:
         print_json(out)
         return
     unit = "deg" if deg else "rad"
-    # Adding 0.0 turns -0.0 into 0.0 so the printout shows no "-0.000000".
-    print(f"xyz [m]     {xyz[0] + 0.0: .6f} {xyz[1] + 0.0: .6f} {xyz[2] + 0.0: .6f}")
-    print(f"rpy [{unit}]   {rpy[0] + 0.0: .6f} {rpy[1] + 0.0: .6f} {rpy[2] + 0.0: .6f}")
+    print(f"xyz [m]     {_fixed(xyz, 6)}")
+    print(f"rpy [{unit}]   {_fixed(rpy, 6)}")
     if locked:
         turn = "yaw − roll" if rpy[1] > 0 else "yaw + roll"
         print(
@@ -41,8 +40,14 @@ def fk(r, qv, *, deg: bool, as_json: bool) -> None:
             f"one axis, only {turn} is defined; shown with roll = 0"
         )
     print("T_base_tool")
-    for row in T + 0.0:
-        print("  " + " ".join(f"{v: .9f}" for v in row))
+    for row in T:
+        print("  " + _fixed(row, 9))
+
+
+def _fixed(values, digits: int) -> str:
+    """Values with `digits` decimals; a value that rounds to zero prints as 0, never -0."""
+    # Rounding first turns -1e-17 into -0.0, and adding 0.0 turns -0.0 into 0.0.
+    return " ".join(f"{v: .{digits}f}" for v in np.round(values, digits) + 0.0)
 
 
 @app.command(context_settings=NUMBERS)
