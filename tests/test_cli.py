@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -254,6 +255,20 @@ def test_ik_all_folds_whole_turn_copies_nearest_zero_first(monkeypatch, capsys):
         monkeypatch, capsys, "ik", "ur5", *target, "--all", "--json", "--from", q_from
     )
     assert np.abs(np.radians(_strict_json(out)["solutions"][0]) - Q[5]).max() < 1e-5
+
+
+def test_ik_all_says_a_redundant_arm_s_solutions_are_a_sample(monkeypatch, capsys):
+    # Was "202 distinct solution(s)" for a 7-axis arm, whose solutions are a continuum;
+    # and "(+1 copies)".
+    target = ["0.3", "0.1", "0.4", "180", "0", "0", "--deg", "--all"]
+    code, out, _ = run(monkeypatch, capsys, "ik", "humanoid7", *target)
+    assert code == 0 and "solutions sampled (of infinitely many) inside the limits" in out
+    code, out, _ = run(monkeypatch, capsys, "ik", "ur5", *target[:-1], "--all")
+    counts = [int(c) for c in re.findall(r"\(\+(\d+) cop", out)]
+    assert code == 0 and "8 distinct solution(s)" in out and counts
+    assert out.count("copy)") == counts.count(1) and out.count("copies)") == len(
+        counts
+    ) - counts.count(1)
 
 
 def test_map_writes_what_is_asked_for(monkeypatch, capsys, tmp_path):

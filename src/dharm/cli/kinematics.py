@@ -156,11 +156,17 @@ def _print_all(r, T, q_from, copies, as_json, show, unit) -> None:
             if extra and not copies
             else ""
         )
+        # A redundant arm's solutions are a continuum: the rows are a sample of it.
+        what = "distinct solution(s)" if r.n <= 6 else "solutions sampled (of infinitely many)"
         print(
-            f"{len(distinct)} distinct solution(s) inside the limits [{unit}], nearest to {near} first{folded}:"
+            f"{len(distinct)} {what} inside the limits [{unit}], nearest to {near} first{folded}:"
         )
         for q, g in zip(show(distinct), groups, strict=True):
-            more = f"   (+{len(g) - 1} copies)" if len(g) > 1 and not copies else ""
+            more = (
+                f"   (+{len(g) - 1} cop{'y' if len(g) == 2 else 'ies'})"
+                if len(g) > 1 and not copies
+                else ""
+            )
             print("  " + " ".join(f"{v: .6f}" for v in q) + more)
             if copies:
                 for c in show(g[1:]):
