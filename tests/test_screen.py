@@ -176,6 +176,20 @@ def test_bad_input(call):
         call(robot, np.array([0.0, -1.2, 1.4, -1.6, 0.3, 0.3]))
 
 
+@pytest.mark.parametrize(
+    "warn, critical", [(0.99, 0.95), (0.95, 1.5), (-0.1, 0.99), ("high", 0.99)]
+)
+def test_screen_names_its_own_threshold_shortcuts(warn, critical):
+    # Was "thresholds: expected p_warning ≤ p_critical …": names screen's caller never typed.
+    robot = dharm.load("ur5")
+    q = np.array([0.0, -1.2, 1.4, -1.6, 0.3, 0.3])
+    path = line(robot.fk(q), robot.fk(q), 0.01, dt=0.005)
+    with pytest.raises(dharm.InputError) as info:
+        dharm.screen(robot, path, q, warn=warn, critical=critical)
+    assert str(info.value).startswith("warn, critical: expected 0 ≤ warn ≤ critical ≤ 1")
+    assert f"warn={warn!r}, critical={critical!r}" in str(info.value)
+
+
 def test_a_nullspace_plan_is_what_the_check_executes():
     from dharm.app.pipeline import run_check
     from dharm.app.task import task_from_dict

@@ -119,7 +119,7 @@ def screen(
         raise InputError(f"path: expected a dharm.motion.Path, got {type(path).__name__}")
     if thresholds is not None and (warn != P_WARNING or critical != P_CRITICAL):
         raise InputError("screen: give either warn/critical or thresholds, not both")
-    th = thresholds if thresholds is not None else Thresholds(p_warning=warn, p_critical=critical)
+    th = thresholds if thresholds is not None else _shortcut(warn, critical)
     q0 = robot.check_start(q0)
     from dharm.se3 import pose_error
 
@@ -143,6 +143,17 @@ def screen(
     k = int(sol.jumps[0])
     jump = f"the joint solution jumps at sample {k} (t = {path.t[k]:.3f} s): a branch change or a pass near a singularity"
     return replace(report, verdict="unsafe", reasons=report.reasons + (jump,))
+
+
+def _shortcut(warn, critical) -> Thresholds:
+    # screen's warn/critical are Thresholds' p_warning/p_critical: say so by their names.
+    try:
+        return Thresholds(p_warning=warn, p_critical=critical)
+    except InputError:
+        raise InputError(
+            f"warn, critical: expected 0 ≤ warn ≤ critical ≤ 1 (thresholds on P), "
+            f"got warn={warn!r}, critical={critical!r}"
+        ) from None
 
 
 def screen_joints(
