@@ -214,7 +214,7 @@ def advise(
             Advice(
                 "tolerance",
                 f"the executed path strays {c.value * 1e3:.3g} mm from yours (replanning: {strategy}); "
-                f"allow it with `max_deviation: {c.value * 1.05:.3g}` [m] if the clearance permits, "
+                f"allow it with {_length_setting('max_deviation', c.value * 1.05)} if the clearance permits, "
                 "or set `strategy: none`",
             )
         )
@@ -233,11 +233,16 @@ def advise(
             Advice(
                 "tolerance",
                 f"the tracker lags {c.value * 1e3:.3g} mm behind the path: slow the path down "
-                f"or allow `max_pos_error: {c.value * 1.05:.3g}` [m]",
+                f"or allow {_length_setting('max_pos_error', c.value * 1.05)}",
             )
         )
     out.append(_controller_advice(task, judgement, failing, baseline))
     return tuple(a for a in out if a is not None)
+
+
+def _length_setting(key: str, value: float) -> str:
+    # A task file reads lengths in its declared unit: give the line for both.
+    return f"`{key}: {value * 1e3:.3g}` in a task file in mm (`{key}: {value:.3g}` in m)"
 
 
 def _controller_advice(task, judgement, failing, baseline) -> Advice | None:
