@@ -330,7 +330,8 @@ def test_from_dh_bad_tables(table, words):
     "kwargs, words",
     [
         ({"joint_types": "RRX"}, ["joint 3", "type", "X"]),
-        ({"joint_types": "RRRR"}, ["type"]),
+        ({"joint_types": "RRRR"}, ["joint types: expected 3 letters R/P", "'RRRR' (4 letters)"]),
+        ({"joint_types": "RP"}, ["joint types: expected 3 letters R/P", "'RP' (2 letters)"]),
         ({"joint_types": ["revolute", "spherical", "revolute"]}, ["joint 2", "spherical"]),
         ({"joint_types": ["revolute", "prismatic"]}, ["joint types", "3"]),
         ({"qlim": [-1.0, 1.0]}, ["qlim", "(3, 2)"]),

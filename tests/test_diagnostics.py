@@ -52,3 +52,12 @@ def test_the_former_names_still_work():
     assert old == diagnostics.self_checks(robot, samples=5)
     assert isinstance(old[0], diagnostics.VerifyResult)
     assert diagnostics.check_robot(robot) == diagnostics.model_findings(robot) == robot.check()
+
+
+def test_a_table_typed_wholly_in_millimetres_says_so_without_a_self_median():
+    # ABB IRB 140 typed in mm into from_dh (metres): every length is "long", and the
+    # finding said "352 m beside a median link length of 352 m", a median of itself.
+    table = [[0, 352, 70, -90], [-90, 0, 360, 0], [0, 0, 0, -90], [0, 380, 0, 90]]
+    texts = [str(f) for f in dharm.Robot.from_dh(table).check() if " m " in str(f)]
+    assert texts and all("longer than any arm's link" in t for t in texts)
+    assert "row 1 (J1) d: 352 m is longer than any arm's link" in texts[0]

@@ -95,7 +95,10 @@ def _check_dh(rows, names, revolute) -> list[Finding]:
                 out.append(
                     Finding(
                         f"row {i + 1} ({name}) {field}",
-                        f"{rows[i, c]:g} m beside a median link length of {median:g} m: typed in millimetres?",
+                        f"{rows[i, c]:g} m beside a median link length of {median:g} m: typed in millimetres?"
+                        if value > 50 * median
+                        else f"{rows[i, c]:g} m is longer than any arm's link "
+                        f"({MAX_PLAUSIBLE_LENGTH:g} m at most): typed in millimetres?",
                     )
                 )
         jump = _scale_jump(lengths, i)

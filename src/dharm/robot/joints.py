@@ -30,6 +30,11 @@ def parse_types(joint_types, n: int) -> tuple[str, ...]:
         raise ModelError(
             f"joint types: expected a string such as 'RRPRRR' or a list, got {joint_types!r}"
         )
+    if isinstance(joint_types, str) and len(joint_types) != n and set(joint_types) <= set("RrPp"):
+        raise ModelError(
+            f"joint types: expected {n} letters R/P, one per joint, got {joint_types!r} "
+            f"({len(joint_types)} letters)"
+        )
     items = (
         list(joint_types)
         if not isinstance(joint_types, str) or len(joint_types) == n
