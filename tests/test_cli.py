@@ -40,6 +40,16 @@ def test_info_passes_self_checks(monkeypatch, capsys):
     assert ["J3", "J5"] in data["watched"]
 
 
+def test_info_shows_a_wide_joint_range_as_a_note_not_a_finding(monkeypatch, capsys):
+    # UR5's ±360° are the vendor's: `dharm check` calls them model notes; info marked them
+    # with the warning sign of a finding against the model.
+    code, out, _ = run(monkeypatch, capsys, "info", "ur5")
+    assert code == 0 and "check findings: none" in out and "  ! " not in out
+    assert "note (not blocking): joint J1 limits: span 720° is wider than a full turn" in out
+    code, out, _ = run(monkeypatch, capsys, "info", "ur5", "--json")
+    assert any("720°" in f for f in json.loads(out)["findings"])  # the JSON keeps them all
+
+
 def test_fk_matches_the_api(monkeypatch, capsys):
     code, out, _ = run(
         monkeypatch, capsys, "fk", "ur5", "0", "-90", "0", "-90", "0", "0", "--deg", "--json"

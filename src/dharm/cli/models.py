@@ -143,12 +143,18 @@ def _print_info(r, findings, checks) -> None:
         con.print(f"  {escape(axes.note)}", highlight=False)
     for p in axes.found:
         con.print(f"  geometry: {escape(str(p))}", highlight=False)
-    if findings:
+    # A legal but unusual choice (J6 turning ±400°) is a note, as `dharm check` says, not
+    # a warning mark beside the findings against the model.
+    blocking = [f for f in findings if getattr(f, "blocking", True)]
+    if blocking:
         con.print("[yellow]check findings:[/yellow]")
-        for f in findings:
+        for f in blocking:
             con.print(f"  [yellow]![/yellow] {escape(str(f))}")
     else:
         con.print("check findings: none")
+    for f in findings:
+        if not getattr(f, "blocking", True):
+            con.print(f"  note (not blocking): {escape(str(f))}", highlight=False)
     for c in checks:
         mark = "[green]ok[/green]" if c.passed else "[red]FAIL[/red]"
         con.print(
