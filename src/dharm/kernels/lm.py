@@ -129,10 +129,17 @@ def _active_step(H0, g, q, qlim, held, limits, H, gf, free, dq):
     return solved
 
 
-@njit(cache=True)
-def _run(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
-    # The descent of `descend` and `polish`. Passed None, `held` compiles no active set
-    # and `qlim` no limit (numba prunes those branches): `polish`'s smaller compile.
+@njit(cache=True, reads=("F", "types", "T", "qlim", "w", "held"))
+def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
+    """Run LM from q (n,) toward T (4, 4), q updated in place; return (iterations, |Δp|, angle, ok).
+
+    qlim (n, 2) bounds the joints when `limits`; w (6,) weights the task rows (a zero
+    weight drops the row from the descent and from the success test); held (n,) bool
+    marks joints that never move; tol_pos [m] and tol_rot [rad] end the descent;
+    max_iter its budget (up to POLISH_FACTOR times more close to the target); work the
+    scratch of `workspace(n)`. Given None, `held` and `qlim` compile away: no active set,
+    no limit (numba prunes those branches; `polish` is that copy).
+    """
     n = types.shape[0]
     A, J, e, e_new, H, g, dq, q_new, A_new, H0, gf, free, J_new = work
     _pose_jacobian(F, types, q, A, J)
@@ -189,32 +196,31 @@ def _run(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work
     return it, pos, ang, mp <= tol_pos and mr <= tol_rot
 
 
-@njit(cache=True, reads=("F", "types", "T", "qlim", "w", "held"))
-def descend(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work):
-    """Run LM from q (n,) toward T (4, 4), q updated in place; return (iterations, |Δp|, angle, ok).
-
-    qlim (n, 2) bounds the joints when `limits`; w (6,) weights the task rows (a zero
-    weight drops the row from the descent and from the success test); held (n,) bool
-    marks joints that never move; tol_pos [m] and tol_rot [rad] end the descent;
-    max_iter its budget (up to POLISH_FACTOR times more close to the target); work the
-    scratch of `workspace(n)`.
-    """
-    return _run(F, types, T, q, qlim, w, held, tol_pos, tol_rot, max_iter, limits, work)
-
-
 @njit(cache=True, reads=("F", "types", "T", "w"))
 def polish(F, types, T, q, w, tol_pos, tol_rot, max_iter):
     """`descend` without limits or held joints: q (n,) polished toward T in place.
 
-    The same steps as ``descend(..., held=none, limits=False)`` (one loop, `_run`; the
-    same λ schedule, normal equations and Cholesky solve, with no active set since
-    nothing is held or bounded), for the closed-form solvers' candidates that lost digits
-    near a singularity: compiled without the active set and the limits, it costs about
-    a quarter of `descend`'s compile, which a closed-form arm otherwise pays only for
-    this. Returns True when the tolerances are met.
+    ``descend(F, types, T, q, None, w, None, ..., False, work)``: the same loop, λ
+    schedule, normal equations and Cholesky solve, compiled without the active set and
+    the limits (about a quarter of `descend`'s compile, which a closed-form arm otherwise
+    pays only for this), for the closed-form solvers' candidates that lost digits near a
+    singularity. Returns True when the tolerances are met.
     """
-    work = workspace(types.shape[0])
-    return _run(F, types, T, q, None, w, None, tol_pos, tol_rot, max_iter, False, work)[3]
+    n = types.shape[0]
+    # Its own scratch, not `workspace`'s (one kernel fewer to compile); the active set's
+    # H, gf and free are never touched here.
+    A = np.empty((3, 4))
+    A_new = np.empty((3, 4))
+    J = np.empty((6, n))
+    J_new = np.empty((6, n))
+    H0 = np.empty((n, n))
+    v = np.empty(12 + 3 * n)
+    free = np.empty(0, dtype=np.bool_)
+    work = (
+        A, J, v[0:6], v[6:12], H0, v[12 : 12 + n], v[12 + n : 12 + 2 * n],
+        v[12 + 2 * n : 12 + 3 * n], A_new, H0, v[12 : 12 + n], free, J_new,
+    )  # fmt: skip
+    return descend(F, types, T, q, None, w, None, tol_pos, tol_rot, max_iter, False, work)[3]
 
 
 @njit(cache=True)
