@@ -289,6 +289,17 @@ def test_saved_files_declare_their_units(tmp_path):
     assert data["joints"][5]["speed"] == pytest.approx(420 * DEG * A)
 
 
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+def test_saved_text_is_written_as_text_not_escapes(tmp_path, suffix):
+    # Was "base_footprint \\u2192 tool0" in the file for a URDF chain's description.
+    robot = dharm.load("ur5").replace(description="base → tool0, J6 ±360°")
+    path = tmp_path / f"arm{suffix}"
+    dharm.save(robot, path)
+    text = path.read_text(encoding="utf-8")
+    assert "base → tool0, J6 ±360°" in text and "\\u" not in text
+    assert dharm.load(path).description == robot.description
+
+
 @pytest.mark.parametrize("off", [0.0, 1e-9, 1e-6])
 def test_round_trip_of_a_base_and_tool_near_gimbal_lock(off, tmp_path):
     # save() writes base and tool as rpy; near pitch ±90° that used to lose ~1e-8.

@@ -272,11 +272,13 @@ def write_robot_file(robot: Robot, path) -> None:
     p = Path(path)
     data = robot_to_dict(robot)
     if p.suffix.lower() == ".json":
-        text = json.dumps(data, indent=2)
+        text = json.dumps(data, indent=2, ensure_ascii=False)  # "→", "°" as written
     else:
         import yaml
 
-        text = yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=120)
+        text = yaml.safe_dump(
+            data, sort_keys=False, default_flow_style=None, width=120, allow_unicode=True
+        )
     from dharm.io.atomic import write_text
 
     write_text(p, text, error=RobotFileError)
