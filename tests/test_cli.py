@@ -232,6 +232,14 @@ def test_usage_errors_are_one_line_without_a_box(monkeypatch, capsys, args, word
     assert "╭" not in err and "Usage:" not in err
 
 
+def test_a_top_level_usage_error_names_dharm_once(monkeypatch, capsys):
+    # Was "dharm: error: dharm: No such command 'list'"; a sub-command keeps its name.
+    code, _, err = run(monkeypatch, capsys, "list")
+    assert code == 2 and err == "dharm: error: No such command 'list' (see `dharm --help`)\n"
+    code, _, err = run(monkeypatch, capsys, "fk")
+    assert code == 2 and err.startswith("dharm: error: dharm fk: missing argument 'robot'")
+
+
 def test_help_keeps_the_units(monkeypatch, capsys):
     code, out, _ = run(monkeypatch, capsys, "escape", "--help")
     assert code == 0 and "[m]" in out and "[rad or m]" in out

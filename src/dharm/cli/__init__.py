@@ -55,7 +55,9 @@ def _usage(exc) -> str:
     if isinstance(exc, click.MissingParameter) or isinstance(exc, click.BadParameter):
         message = message[0].lower() + message[1:]
     hint = f" (see `{where} --help`)" if ctx is not None else ""
-    return f"{where}: {message.rstrip('.')}{_what_came(exc)}{hint}"
+    # "dharm: error: dharm fk: …" names the command; the top level needs no second "dharm:".
+    head = f"{where}: " if ctx is not None and ctx.parent is not None else ""
+    return f"{head}{message.rstrip('.')}{_what_came(exc)}{hint}"
 
 
 def _what_came(exc) -> str:
