@@ -76,17 +76,23 @@ def _energy(e, w):
 
 @njit(cache=True)
 def _normal_equations(J, w, e, lam, H0, g):
-    # H0 = Jᵀ W J + λ I, g = Jᵀ W e.
+    # H0 = Jᵀ W J + λ I, g = Jᵀ W e. Column i of W J is held in six scalars: half the
+    # multiplications of summing J[r, i] w[r] J[r, j] and the same sums, in the same
+    # order, to the bit.
     n = J.shape[1]
     for i in range(n):
-        s = 0.0
-        for r in range(6):
-            s += J[r, i] * w[r] * e[r]
-        g[i] = s
+        a0 = J[0, i] * w[0]
+        a1 = J[1, i] * w[1]
+        a2 = J[2, i] * w[2]
+        a3 = J[3, i] * w[3]
+        a4 = J[4, i] * w[4]
+        a5 = J[5, i] * w[5]
+        g[i] = a0 * e[0] + a1 * e[1] + a2 * e[2] + a3 * e[3] + a4 * e[4] + a5 * e[5]
         for j in range(i + 1):
-            h = 0.0
-            for r in range(6):
-                h += J[r, i] * w[r] * J[r, j]
+            h = (
+                a0 * J[0, j] + a1 * J[1, j] + a2 * J[2, j]
+                + a3 * J[3, j] + a4 * J[4, j] + a5 * J[5, j]
+            )  # fmt: skip
             H0[i, j] = h
             H0[j, i] = h
         H0[i, i] += lam
