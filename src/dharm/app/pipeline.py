@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -122,23 +123,7 @@ class CheckResult:
             ],
             "advice": [a.to_dict() for a in self.advice],
             "screen": self.screen.summary(),
-            "replan": None
-            if self.replan is None
-            else {
-                "strategy": self.replan.strategy,
-                "message": self.replan.message,
-                "deviation_m": self.replan.deviation,
-                "screen": self.replan.report.summary(),
-                "candidates": [
-                    {
-                        "strategy": c.strategy,
-                        "detail": c.detail,
-                        "deviation_m": c.deviation,
-                        "verdict": c.report.verdict,
-                    }
-                    for c in self.replan.candidates
-                ],
-            },
+            "replan": None if self.replan is None else self.replan.summary(),
             "tracking": {
                 **self.trajectory.summary(),
                 "warning_seconds": j.warning_seconds,
@@ -160,53 +145,56 @@ def run_check(task: Task, *, progress=None) -> CheckResult:
     note = progress or (lambda stage: None)
     th = Thresholds(**task.thresholds)
     seconds = {}
-    t0 = time.perf_counter()
-    note("screen")
-    report = screen(task.robot, task.path, task.q_start, thresholds=th)
-    seconds["screen"] = time.perf_counter() - t0
+    with _stage("screen", note, seconds):
+        report = screen(task.robot, task.path, task.q_start, thresholds=th)
     check_workspace(task, report)
     plan = None
     path = task.path
     if not report.safe and task.strategy != "none":
-        note("replan")
-        t0 = time.perf_counter()
-        plan = replan(
-            task.robot,
-            task.path,
-            task.q_start,
-            strategy=task.strategy,
-            thresholds=th,
-            report=report,
-        )
-        seconds["replan"] = time.perf_counter() - t0
+        with _stage("replan", note, seconds):
+            plan = replan(
+                task.robot,
+                task.path,
+                task.q_start,
+                strategy=task.strategy,
+                thresholds=th,
+                report=report,
+            )
         path = plan.path
-    note("track")
-    t0 = time.perf_counter()
-    if plan is not None and plan.strategy == "nullspace" and (plan.report.speed_ratio <= 1.0).all():
-        # The self-motion plan is an exact joint trajectory on the path: execute it as is.
-        traj = trajectory_from_joints(task.robot, path, plan.q, controller="nullspace plan")
-    else:
-        traj = track(task.robot, path, task.q_start, controller=task.controller)
-    seconds["track"] = time.perf_counter() - t0
-    note("baseline")
-    t0 = time.perf_counter()
-    baseline = track(task.robot, task.path, task.q_start, controller="pinv")
-    seconds["baseline"] = time.perf_counter() - t0
-    note("judge")
-    t0 = time.perf_counter()
-    findings = tuple(task.robot.check())
-    judgement = judge(
-        task.robot,
-        traj,
-        task.path.poses,
-        thresholds=th,
-        tolerances=task.tolerances,
-        accept=task.accept,
-        findings=findings,
-    )
-    advice = advise(task, judgement, traj, report, plan, baseline)
-    seconds["judge"] = time.perf_counter() - t0
+    with _stage("track", note, seconds):
+        if (
+            plan is not None
+            and plan.strategy == "nullspace"
+            and (plan.report.speed_ratio <= 1.0).all()
+        ):
+            # The self-motion plan is an exact joint trajectory on the path: execute it as is.
+            traj = trajectory_from_joints(task.robot, path, plan.q, controller="nullspace plan")
+        else:
+            traj = track(task.robot, path, task.q_start, controller=task.controller)
+    with _stage("baseline", note, seconds):
+        baseline = track(task.robot, task.path, task.q_start, controller="pinv")
+    with _stage("judge", note, seconds):
+        findings = tuple(task.robot.check())
+        judgement = judge(
+            task.robot,
+            traj,
+            task.path.poses,
+            thresholds=th,
+            tolerances=task.tolerances,
+            accept=task.accept,
+            findings=findings,
+        )
+        advice = advise(task, judgement, traj, report, plan, baseline)
     return CheckResult(task, report, plan, traj, judgement, baseline, findings, advice, seconds)
+
+
+@contextmanager
+def _stage(name: str, note, seconds: dict):
+    # One stage of `run_check`: announce it, then time its body into seconds[name] [s].
+    note(name)
+    t0 = time.perf_counter()
+    yield
+    seconds[name] = time.perf_counter() - t0
 
 
 def check_workspace(task: Task, report: ScreenReport) -> None:

@@ -33,6 +33,15 @@ class Candidate:
     report: ScreenReport
     deviation: float
 
+    def summary(self) -> dict:
+        """Return the attempt as plain Python values: strategy, detail, deviation_m [m], verdict."""
+        return {
+            "strategy": self.strategy,
+            "detail": self.detail,
+            "deviation_m": self.deviation,
+            "verdict": self.report.verdict,
+        }
+
 
 @dataclass(frozen=True)
 class Problem:

@@ -50,6 +50,27 @@ class ReplanResult:
         """True when the kept plan is better than the original."""
         return self.strategy != "none"
 
+    def summary(self) -> dict:
+        """Return the outcome as plain Python values (the "replan" part of a check's report).
+
+        Keys: strategy, message, deviation_m [m], screen (the kept plan's
+        `ScreenReport.summary`) and candidates (each `Candidate.summary`).
+        """
+        return {
+            "strategy": self.strategy,
+            "message": self.message,
+            "deviation_m": self.deviation,
+            "screen": self.report.summary(),
+            "candidates": [c.summary() for c in self.candidates],
+        }
+
+
+def _original_kept(path: Path, original: ScreenReport, candidates, message: str) -> ReplanResult:
+    # The outcome that keeps the original plan: strategy "none", no deviation.
+    return ReplanResult(
+        "none", path, original.q, original, 0.0, original, tuple(candidates), message
+    )
+
 
 def rank(report: ScreenReport) -> tuple:
     """Return a sort key of a screen: smaller is better (safe first, then fewer bad
@@ -102,16 +123,7 @@ def replan(
         )
     original = report if report is not None else screen(robot, path, q0, thresholds=th)
     if original.safe and strategy == "auto":
-        return ReplanResult(
-            "none",
-            path,
-            original.q,
-            original,
-            0.0,
-            original,
-            (),
-            "the original plan passes its screen",
-        )
+        return _original_kept(path, original, (), "the original plan passes its screen")
     problem = Problem(robot, path, q0, th, original, float(offset), float(detour))
     candidates = []
     for name in STRATEGIES if strategy == "auto" else (strategy,):
@@ -126,9 +138,7 @@ def replan(
         msg = "no strategy improved on the original plan"
         if robot.n > 6:
             msg += " (an alignment fixed by the tool pose, such as a stretched elbow, cannot be undone by self-motion)"
-        return ReplanResult(
-            "none", path, original.q, original, 0.0, original, tuple(candidates), msg
-        )
+        return _original_kept(path, original, candidates, msg)
     # A changed tool path is only worth it when it passes: a failing detour moves the
     # tool off the user's path (an insertion axis, say) and still needs the guard.
     if not best.report.safe and best.deviation > ON_PATH:
@@ -136,9 +146,7 @@ def replan(
             f"no strategy made the plan pass; the best, {best.strategy} ({best.detail}), still fails and would move "
             f"the tool {best.deviation:.3g} m off the path, so the original path is kept"
         )
-        return ReplanResult(
-            "none", path, original.q, original, 0.0, original, tuple(candidates), msg
-        )
+        return _original_kept(path, original, candidates, msg)
     verdict = "passes" if best.report.safe else "improves on, but still fails,"
     msg = f"{best.strategy} ({best.detail}) {verdict} the screen; tool deviation {best.deviation:.3g} m"
     return ReplanResult(
