@@ -41,6 +41,18 @@ def _blocks(count: int):
     return chain_blocks.blocks if count >= PARALLEL_FROM else chain_blocks.blocks_serial
 
 
+#: result code (FK, …) -> its single-configuration kernel, filled on the first call (numba
+#: is imported then) from the one table of those kernels, `dharm.kernels.chain._ENTRIES`.
+_SINGLE: dict = {}
+
+
+def _single(what: int):
+    from dharm.kernels import chain as k
+
+    _SINGLE.update({code: getattr(k, name) for name, (code, _) in k._ENTRIES.items()})
+    return _SINGLE[what]
+
+
 def check_start(robot, q, name: str) -> np.ndarray:
     """Return one configuration q (n,) as a float64 copy: right shape, finite, inside the limits.
 
@@ -115,18 +127,9 @@ def run(robot, q, what: int, out=None, tail: tuple = ()) -> np.ndarray:
         res = out
     chain = robot.chain
     if a.ndim == 1:
-        from dharm.kernels import chain as k  # numba is imported on the first call
-
+        kernel = _SINGLE.get(what) or _single(what)
         a = np.ascontiguousarray(a)  # one compiled copy per kernel (a strided q is copied)
-        if what == FK:
-            ok = k.fk(chain, a, res)
-        elif what == FRAMES:
-            ok = k.joint_frames(chain, a, res)
-        elif what == JACOBIAN:
-            ok = k.jacobian(chain, a, res)
-        else:
-            ok = k.jacobian_tool(chain, a, res)
-        if not ok:
+        if not kernel(chain, a, res):
             check_finite(a, name="q")
         return res
     check_finite(a, name="q")
