@@ -54,3 +54,16 @@ def test_a_header_of_other_joint_names_names_the_robots_joints(arm, tmp_path):
     with pytest.raises(dharm.InputError, match="q_J1 or J1") as info:
         learn.from_log(_write(tmp_path / "named.csv", q, header), arm)
     assert ", ".join(arm.joint_names) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("option", "value"), [("seed", -1), ("augment", -1), ("jitter", -0.1), ("p_max", 2)]
+)
+def test_from_log_checks_the_options_it_shares_with_make_dataset(arm, tmp_path, option, value):
+    # One home for both: a bad seed, augment or jitter was numpy's ValueError or passed.
+    path = _write(tmp_path / "log.csv", _log(arm))
+    with pytest.raises(dharm.InputError, match=f"^{option}: expected") as info:
+        learn.from_log(path, arm, lag=5, **{option: value})
+    assert repr(value) in str(info.value)
+    with pytest.raises(dharm.InputError, match=f"^{option}: expected"):
+        learn.make_dataset(arm, 10, **{option: value})

@@ -114,6 +114,32 @@ def _check_fraction(value, name: str) -> float:
     return float(value)
 
 
+@dataclass(frozen=True)
+class _Sampling:
+    # The options `make_dataset` and `from_log` share (what `_finish` does to samples and
+    # the seed of its draws), checked here once for both, the first bad one named:
+    # augment, pose_noise, p_max, jitter [rad, m], seed.
+    seed: int
+    pose_noise: tuple[float, float] | None
+    augment: int
+    jitter: float
+    p_max: float
+
+    def __post_init__(self):
+        jitter = self.jitter
+        checked = {
+            "augment": check_count(self.augment, name="augment", lo=0),
+            "pose_noise": _check_noise(self.pose_noise),
+            "p_max": _check_fraction(self.p_max, "p_max"),
+        }
+        if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
+            raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
+        # numpy refuses a negative seed in its own words
+        checked["seed"] = check_count(self.seed, name="seed")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+
 def _noisy(T, pose_noise, rng):
     # Position offsets uniform per axis; a rotation about a random axis by up to rot.
     from scipy.spatial.transform import Rotation
@@ -128,8 +154,9 @@ def _noisy(T, pose_noise, rng):
     return out
 
 
-def _finish(robot, T, qc, q, *, pose_noise, augment, jitter, p_max, rng):
+def _finish(robot, T, qc, q, o: _Sampling, rng):
     # Jittered copies (FK of the jittered q), the P filter, then noise on the inputs only.
+    augment, jitter = o.augment, o.jitter
     if augment:
         qa = np.repeat(q, augment, axis=0)
         qa += rng.uniform(-jitter, jitter, size=qa.shape)
@@ -137,14 +164,14 @@ def _finish(robot, T, qc, q, *, pose_noise, augment, jitter, p_max, rng):
         q = np.concatenate([q, qa])
         qc = np.concatenate([qc, np.repeat(qc, augment, axis=0)])
         T = np.concatenate([T, robot.fk(qa)])
-    keep = robot.parallel_index(q) <= p_max
+    keep = robot.parallel_index(q) <= o.p_max
     T, qc, q = T[keep], qc[keep], q[keep]
-    if pose_noise is not None:
-        T = _noisy(T, pose_noise, rng)
+    if o.pose_noise is not None:
+        T = _noisy(T, o.pose_noise, rng)
     return T, qc, q, int((~keep).sum())
 
 
-def _chunk_samples(robot, m: int, seeds, q_home, options):
+def _chunk_samples(robot, m: int, seeds, q_home, o: _Sampling):
     # m samples: targets, current configurations, answers from one descent from q_home.
     T = robot.fk(robot.random_q(m, seed=seeds[0]))
     qc = robot.random_q(m, seed=seeds[1])
@@ -152,7 +179,7 @@ def _chunk_samples(robot, m: int, seeds, q_home, options):
     ok = np.asarray(res.success)
     q = res.q[ok]
     # The pose of the answer itself (within 1e-6 of the drawn one).
-    part = _finish(robot, robot.fk(q), qc[ok], q, rng=np.random.default_rng(seeds[2]), **options)
+    part = _finish(robot, robot.fk(q), qc[ok], q, o, np.random.default_rng(seeds[2]))
     return (*part, int((~ok).sum()))
 
 
@@ -218,21 +245,14 @@ def make_dataset(
     """
     n = check_count(n, name="n", lo=1)
     chunk = check_count(chunk, name="chunk", lo=1)
-    augment = check_count(augment, name="augment", lo=0)
-    noise = _check_noise(pose_noise)
-    p_max = _check_fraction(p_max, "p_max")
-    if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
-        raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
-    seed = check_count(seed, name="seed")  # numpy refuses a negative seed in its own words
-    rng = np.random.default_rng(seed)
-    q_home = home(robot, seed=seed)
+    o = _Sampling(seed, pose_noise, augment, jitter, p_max)
+    rng = np.random.default_rng(o.seed)
+    q_home = home(robot, seed=o.seed)
     # Each chunk draws from its own seeds, so a chunk gives the same samples wherever it runs.
     spans = [(start, min(chunk, n - start)) for start in range(0, n, chunk)]
     seeds = rng.integers(2**63, size=(len(spans), 3))
-    options = dict(pose_noise=noise, augment=augment, jitter=jitter, p_max=p_max)
     args = [
-        (robot, m, tuple(int(x) for x in seeds[k]), q_home, options)
-        for k, (_, m) in enumerate(spans)
+        (robot, m, tuple(int(x) for x in seeds[k]), q_home, o) for k, (_, m) in enumerate(spans)
     ]
     if client is not None:
         parts = run_chunks(
@@ -260,11 +280,11 @@ def make_dataset(
         "dropped_p": dropped,
         "dropped_unsolved": failed,
         "home": q_home.tolist(),
-        "augment": augment,
-        "jitter": jitter,
-        "pose_noise": None if noise is None else list(noise),
-        "p_max": p_max,
-        "seed": seed,
+        "augment": o.augment,
+        "jitter": o.jitter,
+        "pose_noise": None if o.pose_noise is None else list(o.pose_noise),
+        "p_max": o.p_max,
+        "seed": o.seed,
     }
     data = Dataset(T, qc, q, robot.name, info)
     if out is not None:
@@ -313,8 +333,7 @@ def from_log(
         raise InputError(
             f"window, polyorder: expected an odd window above the order, got {window}, {polyorder}"
         )
-    noise = _check_noise(pose_noise)
-    p_max = _check_fraction(p_max, "p_max")
+    o = _Sampling(seed, pose_noise, augment, jitter, p_max)
     raw = read_log(path, robot, degrees=degrees)
     if len(raw) < max(window, lag + 1):
         raise InputError(
@@ -324,22 +343,11 @@ def from_log(
     q, qc = q_all[lag:], q_all[:-lag]
     inside = robot.within_limits(q) & robot.within_limits(qc)
     q, qc = q[inside], qc[inside]
-    rng = np.random.default_rng(seed)
-    T, qc, q, dropped = _finish(
-        robot,
-        robot.fk(q),
-        qc,
-        q,
-        pose_noise=noise,
-        augment=augment,
-        jitter=jitter,
-        p_max=p_max,
-        rng=rng,
-    )
+    T, qc, q, dropped = _finish(robot, robot.fk(q), qc, q, o, np.random.default_rng(o.seed))
     if not len(q):
         raise InputError(
             f"{path}: no sample kept of {len(raw) - lag}: {int((~inside).sum())} outside the "
-            f"joint limits of {robot.name}, {dropped} past p_max = {p_max}"
+            f"joint limits of {robot.name}, {dropped} past p_max = {o.p_max}"
         )
     info = {
         "source": str(path),
@@ -351,9 +359,9 @@ def from_log(
         "lag": lag,
         "window": window,
         "polyorder": polyorder,
-        "augment": augment,
-        "pose_noise": None if noise is None else list(noise),
-        "p_max": p_max,
+        "augment": o.augment,
+        "pose_noise": None if o.pose_noise is None else list(o.pose_noise),
+        "p_max": o.p_max,
     }
     data = Dataset(T, qc, q, robot.name, info)
     if out is not None:
