@@ -350,3 +350,39 @@ def test_advice_names_the_controller_when_plain_tracking_holds_every_limit(tmp_p
     assert "position_error" in failing
     controller = [a for a in result.advice if a.kind == "controller"]
     assert controller and "controller: pinv" in controller[0].text
+
+
+IRB140 = """\
+# ABB IRB 140, standard DH typed from the product manual's dimensions
+name: irb140
+convention: standard
+units: {length: mm, angle: deg}
+joints:
+  - {type: revolute, theta: 0,   d: 352, a: 70,  alpha: -90, limits: [-180, 180], speed: 200}
+  - {type: revolute, theta: -90, d: 0,   a: 360, alpha: 0,   limits: [-90, 110],  speed: 200}
+  - {type: revolute, theta: 0,   d: 0,   a: 0,   alpha: -90, limits: [-230, 50],  speed: 260}
+  - {type: revolute, theta: 0,   d: 380, a: 0,   alpha: 90,  limits: [-200, 200], speed: 360}
+  - {type: revolute, theta: 0,   d: 0,   a: 0,   alpha: -90, limits: [-115, 115], speed: 360}
+  - {type: revolute, theta: 0,   d: 65,  a: 0,   alpha: 0,   limits: [-400, 400], speed: 450}
+tool: {xyz: [0, 0, 100], rpy: [0, 0, 0]}
+"""
+
+
+def test_a_safe_verdict_after_a_failed_screen_says_why(monkeypatch, capsys, tmp_path):
+    """A new user's IRB 140 with J5 at 15°: the plan's screen fails on time at warning
+    alone (P > 0.95 all along, never critical), the executed trajectory meets every
+    criterion. "screen: unsafe" then "verdict: SAFE" must not stand unexplained."""
+    (tmp_path / "irb140.yaml").write_text(IRB140, encoding="utf-8")
+    task = {
+        "name": "irb140_line",
+        "robot": "irb140.yaml",
+        "units": {"length": "mm", "angle": "deg"},
+        "start": [10, 20, -10, 40, 15, -30],
+        "servo_period": 0.004,
+        "path": [{"type": "line", "by": {"xyz": [0, 150, 0]}, "speed": 150}],
+    }
+    (tmp_path / "task.yaml").write_text(yaml.safe_dump(task), encoding="utf-8")
+    code, out, _ = run(monkeypatch, capsys, "check", str(tmp_path / "task.yaml"))
+    assert code == 0 and "screen: unsafe — 100.0% of samples at warning" in out
+    assert "verdict: SAFE" in out and "critical zone      0.000 s" in out
+    assert "the screen's rule judges the plan before it runs" in out
