@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import sys
 import sysconfig
 from dataclasses import replace
@@ -384,5 +385,5 @@ def test_a_safe_verdict_after_a_failed_screen_says_why(monkeypatch, capsys, tmp_
     (tmp_path / "task.yaml").write_text(yaml.safe_dump(task), encoding="utf-8")
     code, out, _ = run(monkeypatch, capsys, "check", str(tmp_path / "task.yaml"))
     assert code == 0 and "screen: unsafe — 100.0% of samples at warning" in out
-    assert "verdict: SAFE" in out and "critical zone      0.000 s" in out
+    assert "verdict: SAFE" in out and re.search(r"critical zone +0\.000 s", out)
     assert "the screen's rule judges the plan before it runs" in out
