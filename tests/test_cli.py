@@ -143,6 +143,7 @@ def test_check_command_writes_outputs(monkeypatch, capsys, tmp_path):
     report = json.loads((tmp_path / "report.json").read_text())
     assert code == 0 and report["safe"] and report["verdict"] == "safe"
     assert "verdict: SAFE" in out
+    assert "the screen judges the plan" not in out  # the replanned plan passes its screen
     for name in ("measures.png", "joint_speeds.png"):
         data = (tmp_path / name).read_bytes()
         assert data.startswith(b"\x89PNG") and data[-8:-4] == b"IEND", name  # whole files

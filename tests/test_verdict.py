@@ -386,4 +386,4 @@ def test_a_safe_verdict_after_a_failed_screen_says_why(monkeypatch, capsys, tmp_
     code, out, _ = run(monkeypatch, capsys, "check", str(tmp_path / "task.yaml"))
     assert code == 0 and "screen: unsafe — 100.0% of samples at warning" in out
     assert "verdict: SAFE" in out and re.search(r"critical zone +0\.000 s", out)
-    assert "the screen's rule judges the plan before it runs" in out
+    assert "the screen judges the plan before it runs" in out

@@ -181,12 +181,13 @@ def _print_check(result, files) -> None:
     verdict = {"safe": "SAFE", "needs_guard": "NEEDS GUARD", "unsafe": "UNSAFE"}[j.verdict]
     if j.verdict == "safe":
         print(f"verdict: {verdict} — all {len(j.criteria)} criteria hold")
-        if not result.screen.safe:
-            # Said here so that "screen: unsafe" above does not read as a contradiction.
+        executed_plan = result.screen if result.replan is None else result.replan.report
+        if not executed_plan.safe:
+            # Said here so that a failed screen above does not read as a contradiction.
             print(
-                "  (the screen's rule judges the plan before it runs, time at warning included; "
-                "the verdict judges the executed trajectory: it never entered the critical zone, "
-                "and speeds, errors, limits and deviation hold)"
+                "  (the screen judges the plan before it runs, by its own rule; the verdict "
+                "judges the executed trajectory: it never entered the critical zone, and "
+                "speeds, errors, limits and deviation hold)"
             )
     else:
         print(f"verdict: {verdict} — failing criteria:")
