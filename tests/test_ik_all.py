@@ -105,6 +105,25 @@ def test_bad_options_are_input_errors(kwargs, words):
         robot.ik_all(np.stack([np.eye(4)] * 2))
 
 
+@pytest.mark.parametrize(
+    "name, method", [("ur5", "auto"), ("panda", "auto"), ("panda", "analytic")]
+)
+@pytest.mark.parametrize(
+    "T, words",
+    [
+        (np.full((4, 4), np.nan), r"T\[0, 0\] is nan"),
+        (np.diag([1.0, 1.0, 1.0, 2.0]), "last row must be"),
+        (np.diag([1.0, 1.0, -1.0, 1.0]), "determinant"),
+        (np.diag([1.0, 2.0, 1.0, 1.0]), "orthonormal"),
+    ],
+)
+def test_a_bad_float64_target_is_named_with_or_without_a_closed_form(name, method, T, words):
+    """The (4, 4) float64 fast path leaves the pose check to the closed form's kernel or
+    to the search; either way the refusal names what is wrong, before any other error."""
+    with pytest.raises(dharm.InputError, match=words):
+        dharm.load(name).ik_all(T, method=method)
+
+
 # --------------------------------------------------------------------------- the result object
 @pytest.mark.parametrize("name", ["ur5", "puma560", "lwr4"])
 def test_ik_all_returns_solutions_nearest_first_each_verified(name):

@@ -27,10 +27,11 @@ def sort_by_distance(robot, Q, q_ref, weights=None) -> np.ndarray:
 
 def _nearest_first(robot, Q, q_ref, weights=None) -> tuple[np.ndarray, np.ndarray]:
     # (rows of Q nearest q_ref first, their distances); weights checked here.
-    w = np.ones(robot.n) if weights is None else check_joint_weights(robot, weights)
+    w = None if weights is None else check_joint_weights(robot, weights)
     if Q.shape[0] == 0 or q_ref is None:
         return Q, np.zeros(Q.shape[0])
-    d = np.sqrt(((Q - q_ref) ** 2 * w).sum(axis=1))
+    d2 = (Q - q_ref) ** 2
+    d = np.sqrt((d2 if w is None else d2 * w).sum(axis=1))  # unit weights: the same bits
     order = np.argsort(d, kind="stable")
     return Q[order], d[order]
 
@@ -107,30 +108,32 @@ def ik_all(
         (whole-turn copies folded). Array use of the result itself still works,
         deprecated.
     """
-    T = check_pose(T, name="T")
-    if T.shape != (4, 4):
-        raise InputError(
-            f"T: ik_all takes one target (4, 4), got shape {T.shape}; loop over targets"
-        )
+    # A float64 (4, 4) target is checked by the closed form's kernel, whose refusal
+    # names what is wrong, or below before a search reads it: ~20 µs a call.
+    if not (type(T) is np.ndarray and T.dtype == np.float64 and T.shape == (4, 4)):
+        T = check_pose(T, name="T")
+        if T.shape != (4, 4):
+            raise InputError(
+                f"T: ik_all takes one target (4, 4), got shape {T.shape}; loop over targets"
+            )
     if method not in ("auto", "analytic", "numerical"):
         raise InputError(f"method: expected 'auto', 'analytic' or 'numerical', got {method!r}")
     if q_ref is not None:
         q_ref = robot.check_q(q_ref, name="q_ref")
         if q_ref.shape != (robot.n,):
             raise InputError(f"q_ref: expected shape ({robot.n},), got {q_ref.shape}")
-    Q = None
+    Q, solver = None, "analytic"
     if method != "numerical":
         from dharm.ik import analytic
 
         Q = analytic.solve_all(robot, T, free_values=free_values, q_ref=q_ref, parameter=parameter)
-        if Q is None and method == "analytic":
+    if Q is None:
+        T = check_pose(T, name="T")
+        if method == "analytic":
             raise NoClosedFormError(
                 f"{robot.name}: no closed-form family detected for this geometry; use method='numerical'"
             )
-    solver = "analytic"
-    if Q is None:
-        Q = _search(robot, T, q_ref, seeds, seed)
-        solver = "numerical"
+        Q, solver = _search(robot, T, q_ref, seeds, seed), "numerical"
     ref = np.zeros(robot.n) if q_ref is None else q_ref
     Q, d = _nearest_first(robot, Q, ref, joint_weights)
     return solutions(robot, Q, d, ref, solver, T)
