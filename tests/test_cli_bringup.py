@@ -154,6 +154,28 @@ def test_info_shows_the_derived_table_of_a_urdf(monkeypatch, capsys):
     assert "derived by robot.to_dh()" in out
 
 
+def test_info_of_long_urdf_joint_names_at_80_columns_keeps_each_row_on_one_line(
+    monkeypatch, capsys
+):
+    # shoulder_lift_joint once folded every column of its row across three lines.
+    import sysconfig
+    from pathlib import Path
+
+    urdf = (
+        Path(sysconfig.get_paths()["purelib"])
+        / "cmeel.prefix/share/example-robot-data/robots/ur_description/urdf/ur10_robot.urdf"
+    )
+    monkeypatch.setenv("COLUMNS", "80")
+    code, out, _ = run(monkeypatch, capsys, "info", urdf, "--tip", "tool0")
+    rows = [line.split() for line in out.splitlines() if line.strip().startswith("J")]
+    assert code == 0 and [r[0] for r in rows[:6]] == [f"J{i}" for i in range(1, 7)]
+    assert all(len(r) == 9 for r in rows[:6]) and rows[1][4] == "0.612"  # J2's a, whole
+    assert "J2 shoulder_lift_joint" in out.replace("\n", " ")  # the legend
+    monkeypatch.setenv("COLUMNS", "160")  # room for the names: no legend
+    code, out, _ = run(monkeypatch, capsys, "info", urdf, "--tip", "tool0")
+    assert " shoulder_lift_joint " in out and "joints: J1" not in out
+
+
 def test_compare_a_robot_file_with_a_urdf_that_needs_a_tip(monkeypatch, capsys, tmp_path):
     # --tip belongs to the URDF; the typed table beside it has no links to pick.
     import sysconfig

@@ -111,7 +111,11 @@ def _print_info(r, findings, checks) -> None:
     for head in heads:
         align = "left" if head in heads[:2] else "right"
         table.add_column(escape(head), overflow="fold", justify=align)
-    for i, name in enumerate(r.joint_names):
+    # Long joint names (a URDF's shoulder_lift_joint) in a narrow terminal would fold
+    # every column's numbers across lines: the table then says J1…Jn, a legend the names.
+    legend = max(map(len, r.joint_names)) > max(8, con.width - 67)
+    names = [f"J{i + 1}" for i in range(r.n)] if legend else r.joint_names
+    for i, name in enumerate(names):
         rev = r.joint_types[i] == "revolute"
         unit = (deg, "°") if rev else (1.0, " m")
         lo, hi = r.qlim[i] * unit[0]
@@ -130,6 +134,11 @@ def _print_info(r, findings, checks) -> None:
         kind = "R" if rev else "P"  # the legend is printed under the table
         table.add_row(name, kind, *row, lim, speed, f"{r.directions[i]:+.0f}")
     con.print(table)
+    if legend:
+        con.print(
+            "joints: " + ", ".join(f"J{i + 1} {escape(nm)}" for i, nm in enumerate(r.joint_names)),
+            highlight=False,
+        )
     con.print("[dim]type: R revolute, P prismatic[/dim]")
     if r.dh is not None and r.dh.convention.value == "modified":
         con.print("[dim]modified DH: row i holds θ_i, d_i, a_{i-1}, α_{i-1}[/dim]")
