@@ -73,6 +73,9 @@ def test_unreachable_reason_names_the_reach():
     robot = dharm.load("ur5")
     res = robot.ik(pose([3.0, 0.0, 0.0]), restarts=2)
     assert not res.success and "unreachable" in res.reason and "reach" in res.reason
+    # The figure is the sum of the links and the tool, an upper bound: it must not read as
+    # the arm's rated reach (a new user's IRB 140: 1.264 m said, 0.81 m rated).
+    assert "a bound above its real reach" in res.reason
 
 
 def test_joint_limits_in_the_way_is_said():

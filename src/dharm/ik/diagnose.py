@@ -31,7 +31,8 @@ def diagnose(robot, T, q, st, w, tol_pos, tol_rot, limits, ran_out):
             q,
             st,
             (
-                f"unreachable: the target is {d:.4g} m from the first joint, beyond the arm's reach of {robot.reach:.4g} m"
+                f"unreachable: the target is {d:.4g} m from the first joint, more than the arm's "
+                f"links and tool add up to ({robot.reach:.4g} m, a bound above its real reach)"
             ),
         )
     budget = "time budget spent" if ran_out else f"{int(st[k.S_RESTARTS])} restarts spent"
