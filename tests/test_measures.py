@@ -507,7 +507,8 @@ def test_plot_slices_draws_every_kind_of_map(wrist_map):
     robot, m2 = wrist_map
     ax = plot_slices(m2, measure="sigma_min")
     assert ax.get_xlabel() == "J5 [rad]" and len(ax.collections) >= 1
-    m1 = scan(robot, {"J5": (-1, 1, 41)})
+    # Elbow bent (J3 = 0 stretches it: singular whatever J5 does, and scan warns so).
+    m1 = scan(robot, {"J5": (-1, 1, 41)}, [0.0, -1.0, 1.5, -1.0, 0.0, 0.0])
     ax1 = plot_slices(m1, measure="condition")
     assert ax1.get_yscale() == "log" and len(ax1.lines) == 1  # no condition thresholds by default
     m3 = scan(lwr4(), {"J2": (-1, 1, 12), "J4": (-1, 1, 10), "J6": (-1, 1, 6)})
