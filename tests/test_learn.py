@@ -201,6 +201,30 @@ def test_cli_learn_writes_a_model(tmp_path, monkeypatch, capsys):
     assert "wrote" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize(
+    "option, value", [("--out", "m.txt"), ("--data-out", "d.csv"), ("--out", "no/such/m.npz")]
+)
+def test_cli_learn_refuses_a_file_name_before_drawing_data(
+    tmp_path, monkeypatch, capsys, option, value
+):
+    # `--out m.txt` once trained for minutes, then wrote an .npz archive under a .txt name.
+    from dharm import cli
+
+    args = ["dharm", "learn", "humanoid7", "--samples", "600", "--epochs", "1"]
+    args += ["--out", str(tmp_path / "m.npz")] if option != "--out" else []
+    monkeypatch.setattr(sys, "argv", args + [option, str(tmp_path / value)])
+    with pytest.raises(SystemExit) as exc:
+        cli.main()
+    err = capsys.readouterr().err
+    assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("dharm: error:")
+    assert ("ending in .npz" in err and option in err) or "existing folder" in err
+    assert list(tmp_path.iterdir()) == []  # nothing drawn, nothing written
+    with pytest.raises(dharm.InputError, match="ending in .npz"):
+        from dharm.learn.model import atomic_savez
+
+        atomic_savez(tmp_path / "m.txt", {"a": np.zeros(1)})
+
+
 def test_cli_ik_takes_a_warm_start(tmp_path, model, arm, monkeypatch, capsys):
     from dharm import cli
     from dharm.se3 import as_xyz_rpy

@@ -33,6 +33,7 @@ def learn(
     from dharm.errors import InputError
     from dharm.io.files import load
     from dharm.learn import HIDDEN, SEED_POSE_NOISE, make_dataset, train
+    from dharm.learn.model import check_npz_path
     from dharm.learn.training import check_options
 
     r = load(robot, tip=tip)
@@ -48,6 +49,9 @@ def learn(
     check_options(
         n, hidden=widths, epochs=epochs, p_weight=p_weight, seed=seed, time_limit=time_limit
     )
+    check_npz_path(out, name="--out")
+    if data_out is not None:
+        check_npz_path(data_out, name="--data-out")
     show = not as_json
     data = make_dataset(
         r,

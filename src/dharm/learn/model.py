@@ -176,11 +176,21 @@ class LearnedIK:
         return p
 
 
+def check_npz_path(path, *, name: str = "path") -> Path:
+    """Return `path` as a Path after checking it names a .npz file in an existing folder."""
+    p = Path(path)
+    if p.suffix.lower() != ".npz":
+        # np.load reads these files by content, but a .txt or .csv name misleads people.
+        raise InputError(f"{name}: expected a file name ending in .npz, got {str(p)!r}")
+    folder = p.parent if str(p.parent) else Path(".")
+    if not folder.is_dir():
+        raise InputError(f"{p}: expected an existing folder, got {folder}")
+    return p
+
+
 def atomic_savez(path: Path, arrays: dict) -> None:
     """Write `arrays` to `path` (.npz) through a temporary file in the same folder."""
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{path}: expected an existing folder, got {folder}")
+    check_npz_path(path)
     from dharm.io.atomic import atomic_path
 
     with atomic_path(path, error=InputError) as tmp, open(tmp, "wb") as fh:
