@@ -65,3 +65,15 @@ joints:
 """
 #: The same robot as JSON, on one line (``"d": 0.3`` as json writes it).
 PROBE_JSON = json.dumps(yaml.safe_load(PROBE_YAML))
+
+
+def alias_bomb(levels: int, item: str) -> str:
+    """YAML of `levels` anchors, each a list of nine aliases of the one before: 9**levels
+    values once expanded, from well under a kilobyte of text; `name:` holds the last."""
+    names = "abcdefghijklmnopqrstuvwxyz"[:levels]
+    first = f"{names[0]}: &{names[0]} [{','.join([json.dumps(item)] * 9)}]\n"
+    rows = "".join(
+        f"{b}: &{b} [{','.join(['*' + a] * 9)}]\n"
+        for a, b in zip(names[:-1], names[1:], strict=True)
+    )
+    return first + rows + f"name: *{names[-1]}\n"

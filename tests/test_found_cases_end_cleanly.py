@@ -31,7 +31,7 @@ import numpy as np
 import pytest
 
 import dharm
-from _robots import PROBE_JSON, PROBE_YAML
+from _robots import PROBE_JSON, PROBE_YAML, alias_bomb
 from dharm import cli
 from dharm.app.task import load_task
 
@@ -52,14 +52,7 @@ path: [{type: line, by: {xyz: [0.02, 0, 0]}, duration: 0.3}]
 strategy: none
 """
 #: Ten levels of nine aliases each: 9**10 (3.5e9) values from 0.5 KB of YAML.
-BOMB = (
-    'a: &a ["xxxxx","xxxxx","xxxxx","xxxxx","xxxxx","xxxxx","xxxxx","xxxxx","xxxxx"]\n'
-    + "".join(
-        f"{b}: &{b} [{','.join(['*' + a] * 9)}]\n"
-        for a, b in zip("abcdefghi", "bcdefghij", strict=True)
-    )
-    + "name: *j\n"
-)
+BOMB = alias_bomb(10, "xxxxx")
 
 
 def _urdf(axis="0 0 1", limit='<limit lower="-1" upper="1" velocity="2" effort="1"/>',

@@ -71,14 +71,18 @@ def _as_records(a):
     return np.ascontiguousarray(a).view(np.recarray)
 
 
-def test_one_jacobian_per_guard_cycle_and_the_same_result(ur5, monkeypatch):
-    calls = []
-    real = kernel._jacobian_into
-
+def _counted(real, calls: list):
+    # `real` that appends to `calls` on each call: the Jacobians a cycle computes.
     def counted(*args):
         calls.append(1)
         return real(*args)
 
+    return counted
+
+
+def test_one_jacobian_per_guard_cycle_and_the_same_result(ur5, monkeypatch):
+    calls = []
+    counted = _counted(kernel._jacobian_into, calls)
     r = GuardOptions().resolve(ur5)
     v = np.array([0.05, -0.02, 0.03, 0.1, 0.0, -0.1])
     compiled, python = guard_state(), _as_records(guard_state())
@@ -101,12 +105,7 @@ def test_one_jacobian_per_guard_cycle_and_the_same_result(ur5, monkeypatch):
 
 def test_one_jacobian_per_tracking_cycle_and_the_same_result(ur5, monkeypatch):
     calls = []
-    real = tracking._pose_jacobian
-
-    def counted(*args):
-        calls.append(1)
-        return real(*args)
-
+    counted = _counted(tracking._pose_jacobian, calls)
     q0 = Q_UR5.copy()
     q0[4] = 0.05
     T0 = ur5.fk(q0)

@@ -14,18 +14,11 @@ import numpy as np
 import pytest
 
 import dharm
-from _robots import PROBE_YAML
+from _robots import PROBE_YAML, alias_bomb
 from dharm.app.task import load_task
 from dharm.io.fields import MAX_MESSAGE
 
-BOMB = (
-    'a: &a ["x","x","x","x","x","x","x","x","x"]\n'
-    + "".join(
-        f"{b}: &{b} [{','.join(['*' + a] * 9)}]\n"
-        for a, b in zip("abcdefgh", "bcdefghi", strict=True)
-    )
-    + "name: *i\n"
-)
+BOMB = alias_bomb(9, "x")
 
 
 def _short(exc, path):
