@@ -91,13 +91,19 @@ def test_the_error_names_the_option(case, monkeypatch, capsys, tmp_path):
 
 
 def test_only_whole_parameter_names_are_rewritten():
-    @option_names(seed="--seed", n="--samples")
+    @option_names(seed="--seed", n="--samples", joint="--joints", q_now="--from")
     def command(text):
         raise InputError(text)
 
     for text, expected in (
         ("seed: expected an integer, got -1", "--seed: expected an integer, got -1"),
-        ("n: expected 1, got seed.", "--samples: expected 1, got --seed."),
+        ("n: expected 1, got seed = 3.", "--samples: expected 1, got --seed = 3."),
+        ("joint[2] at q_now is off", "--joints[2] at --from is off"),
+        # A plain word stays a word of the sentence where it does not name the parameter.
+        (
+            "expected finite joint values, unknown joint 'J9'",
+            "expected finite joint values, unknown joint 'J9'",
+        ),
         ("/tmp/seed/n.npz: cannot write seed.npz", "/tmp/seed/n.npz: cannot write seed.npz"),
         ("seeds, n_val, max-n and dharm.seed stay", "seeds, n_val, max-n and dharm.seed stay"),
         ("a link 'seed' or \"n\" keeps its name", "a link 'seed' or \"n\" keeps its name"),

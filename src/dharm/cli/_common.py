@@ -24,18 +24,31 @@ SHARED_NAMES = {"tip_link": "--tip", "load: tip": "--tip"}
 
 
 def renamed(text: str, names: dict[str, str]) -> str:
-    """Return `text` with each whole-word parameter in `names` replaced by its option.
+    """Return `text` with each parameter in `names` replaced by its option.
 
-    Not inside a path, a dotted or a quoted name (a file seed.npz, a link 'tip_link').
+    An identifier (q_now, T_target) is replaced wherever it stands as a whole word; a
+    plain word (margin, joint, dask) only where it names itself, before ":", "=" or "["
+    ("margin = 5 mm", "joint[2]"), so the sentence keeps its words ("a dask cluster").
+    Never inside a path or a quoted name (seed.npz, 'tip_link'). A key with a space is a
+    phrase, replaced wherever it stands.
     """
     import re
 
-    words = re.compile(
-        r"(?<![\w\-./\\'\"])("
-        + "|".join(map(re.escape, sorted(names, key=len, reverse=True)))
-        + r")(?![\w\-/\\'\"]|\.\w)"
+    def pattern(keys, after):
+        either = "|".join(map(re.escape, sorted(keys, key=len, reverse=True)))
+        return rf"(?<![\w\-./\\'\"])({either}){after}"
+
+    anywhere = r"(?![\w\-/\\'\"]|\.\w)"
+    plain = [k for k in names if k.isalpha() and k.islower()]
+    kinds = (
+        ([k for k in names if " " in k], ""),
+        ([k for k in names if " " not in k and k not in plain], anywhere),
+        (plain, r"(?=[:\[]| ?=)"),
     )
-    return words.sub(lambda m: names[m.group(1)], text)
+    for keys, after in kinds:
+        if keys:
+            text = re.sub(pattern(keys, after), lambda m: names[m.group(1)], text)
+    return text
 
 
 def option_names(**names: str):
