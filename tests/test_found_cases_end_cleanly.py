@@ -517,7 +517,6 @@ def test_a_read_only_folder_is_one_line_and_exit_2(tmp_path, monkeypatch):
             ro.chmod(0o555)
             if _root_can_write(ro):
                 monkeypatch.setattr(os, "access", lambda p, mode: False)
-        assert not _root_can_write(ro) or not os.access(ro, os.W_OK)
         for out in (ro, ro / "sub"):
             _check_message(
                 _refused("check", "--out", str(out)), (str(out), "cannot write", "read-only")

@@ -188,3 +188,14 @@ def test_array_use_of_the_result_still_works_with_a_deprecation_warning():
     assert len(sols) == sols.count  # the count: not a deprecated use
     with pytest.raises(AttributeError):
         _ = sols.no_such_field
+
+
+def test_the_solutions_keep_their_own_target_and_reference():
+    # Reusing T or q after the call must not change the result's lazy residuals.
+    robot = dharm.load("ur5")
+    q = np.array([0.3, -1.1, 1.2, -0.4, 0.9, 0.2])
+    T = robot.fk(q)
+    sols = robot.ik_all(T, q)
+    T[:3, 3] += 0.5
+    q[:] = 0.0
+    assert sols.residuals.max() < 1e-9 and sols.q_ref[0] == 0.3

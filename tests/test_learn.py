@@ -217,12 +217,22 @@ def test_cli_learn_refuses_a_file_name_before_drawing_data(
         cli.main()
     err = capsys.readouterr().err
     assert exc.value.code == 2 and err.count("\n") == 1 and err.startswith("dharm: error:")
-    assert ("ending in .npz" in err and option in err) or "existing folder" in err
+    assert option in err  # the option is named, whatever is wrong with its file
+    assert ("ending in .npz" if value.endswith(("txt", "csv")) else "existing folder") in err
     assert list(tmp_path.iterdir()) == []  # nothing drawn, nothing written
     with pytest.raises(dharm.InputError, match="ending in .npz"):
         from dharm.learn.model import atomic_savez
 
         atomic_savez(tmp_path / "m.txt", {"a": np.zeros(1)})
+
+
+def test_a_library_data_set_file_name_and_jitter_are_checked_before_sampling(tmp_path):
+    arm = dharm.load("ur5")
+    with pytest.raises(dharm.InputError, match=r"out: .*ending in \.npz"):
+        learn.make_dataset(arm, 10**9, out=tmp_path / "d.txt")  # refused before 10⁹ draws
+    with pytest.raises(dharm.InputError, match="jitter: expected a finite number"):
+        learn.make_dataset(arm, 10, augment=1, jitter=float("inf"))
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_cli_ik_takes_a_warm_start(tmp_path, model, arm, monkeypatch, capsys):

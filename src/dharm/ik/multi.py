@@ -110,7 +110,8 @@ def ik_all(
     """
     # A float64 (4, 4) target is checked by the closed form's kernel, whose refusal
     # names what is wrong, or below before a search reads it: ~20 µs a call.
-    if not (type(T) is np.ndarray and T.dtype == np.float64 and T.shape == (4, 4)):
+    checked = not (type(T) is np.ndarray and T.dtype == np.float64 and T.shape == (4, 4))
+    if checked:
         T = check_pose(T, name="T")
         if T.shape != (4, 4):
             raise InputError(
@@ -128,7 +129,7 @@ def ik_all(
 
         Q = analytic.solve_all(robot, T, free_values=free_values, q_ref=q_ref, parameter=parameter)
     if Q is None:
-        T = check_pose(T, name="T")
+        T = T if checked else check_pose(T, name="T")
         if method == "analytic":
             raise NoClosedFormError(
                 f"{robot.name}: no closed-form family detected for this geometry; use method='numerical'"

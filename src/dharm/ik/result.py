@@ -182,6 +182,7 @@ class IKSolutions:
 
 def solutions(robot, q, distance, q_ref, solver, target) -> IKSolutions:
     """Return the IKSolutions of checked values (q sorted nearest first), bound to `robot`."""
-    r = IKSolutions(q, distance, q_ref, solver, target)
+    # Copies: the lazy residuals and folding must not follow a caller who reuses T or q.
+    r = IKSolutions(q, distance, np.array(q_ref), solver, np.array(target))
     r.__dict__["_robot"] = robot  # for the lazy residuals and folding; not a field
     return r

@@ -17,7 +17,7 @@ from dharm.checks import check_count, check_pair
 from dharm.errors import InputError
 from dharm.kernels.defaults import P_CRITICAL
 from dharm.learn.log import read_log
-from dharm.learn.model import atomic_savez
+from dharm.learn.model import atomic_savez, check_npz_path
 from dharm.parallel import run_chunks
 
 #: The seed article's pose noise: ±5 mm per axis, up to 2° about a random axis [m, rad].
@@ -132,8 +132,12 @@ class _Sampling:
             "pose_noise": _check_noise(self.pose_noise),
             "p_max": _check_fraction(self.p_max, "p_max"),
         }
-        if isinstance(jitter, bool) or not isinstance(jitter, (int, float)) or not jitter >= 0:
-            raise InputError(f"jitter: expected a number ≥ 0 [rad, m], got {jitter!r}")
+        if (
+            isinstance(jitter, bool)
+            or not isinstance(jitter, (int, float))
+            or not 0 <= jitter < math.inf
+        ):
+            raise InputError(f"jitter: expected a finite number ≥ 0 [rad, m], got {jitter!r}")
         # numpy refuses a negative seed in its own words
         checked["seed"] = check_count(self.seed, name="seed")
         for name, value in checked.items():
@@ -246,6 +250,8 @@ def make_dataset(
     n = check_count(n, name="n", lo=1)
     chunk = check_count(chunk, name="chunk", lo=1)
     o = _Sampling(seed, pose_noise, augment, jitter, p_max)
+    if out is not None:
+        check_npz_path(out, name="out")  # before the sampling, not after it
     rng = np.random.default_rng(o.seed)
     q_home = home(robot, seed=o.seed)
     # Each chunk draws from its own seeds, so a chunk gives the same samples wherever it runs.
@@ -334,6 +340,8 @@ def from_log(
             f"window, polyorder: expected an odd window above the order, got {window}, {polyorder}"
         )
     o = _Sampling(seed, pose_noise, augment, jitter, p_max)
+    if out is not None:
+        check_npz_path(out, name="out")  # before the sampling, not after it
     raw = read_log(path, robot, degrees=degrees)
     if len(raw) < max(window, lag + 1):
         raise InputError(

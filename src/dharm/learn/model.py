@@ -184,7 +184,7 @@ def check_npz_path(path, *, name: str = "path") -> Path:
         raise InputError(f"{name}: expected a file name ending in .npz, got {str(p)!r}")
     folder = p.parent if str(p.parent) else Path(".")
     if not folder.is_dir():
-        raise InputError(f"{p}: expected an existing folder, got {folder}")
+        raise InputError(f"{name}: {p}: expected an existing folder, got {folder}")
     return p
 
 
